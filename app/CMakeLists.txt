@@ -1,0 +1,14 @@
+# The chessarm CLI: chessarm_app holds everything testable, the executable only main().
+add_library(chessarm_app STATIC
+  src/cli/args.cpp
+  src/commands/commands.cpp
+)
+target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(chessarm_app PUBLIC chessarm::common)
+target_compile_definitions(chessarm_app PRIVATE CHESSARM_VERSION="${PROJECT_VERSION}"
+  CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+chessarm_target_flags(chessarm_app)
+
+add_executable(chessarm src/main.cpp)
+target_link_libraries(chessarm PRIVATE chessarm_app)
+chessarm_target_flags(chessarm)

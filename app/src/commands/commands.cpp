@@ -1,0 +1,19 @@
+#include "commands/commands.hpp"
+
+#include <cstdio>
+
+namespace chessarm::app {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> table = {
+      {"version", "print the chessarm version", run_version},
+  };
+  return table;
+}
+
+int run_version(const Args& /*args*/) {
+  std::printf("chessarm %s\n", CHESSARM_VERSION);
+  return 0;
+}
+
+}  // namespace chessarm::app

@@ -1,0 +1,25 @@
+#pragma once
+/// Every `chessarm` subcommand: takes the words after its name, returns the process exit code.
+/// Exit codes: 0 success, 1 the operation failed, 2 bad input or usage; some subcommands add
+/// their own (documented in their --help and the README).
+
+#include <string>
+#include <vector>
+
+namespace chessarm::app {
+
+using Args = std::vector<std::string>;
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(const Args& args);
+};
+
+/// The table `main` dispatches on, in the order `chessarm --help` lists them.
+const std::vector<Command>& commands();
+
+int run_version(const Args& args);
+// (one declaration per subcommand; keep in the order of commands.cpp)
+
+}  // namespace chessarm::app

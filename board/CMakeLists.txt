@@ -1,0 +1,1 @@
+# (board: targets added as the module lands)

@@ -1,0 +1,62 @@
+# Boilerplate shared by every module, test binary and benchmark.
+
+# Warnings and sanitizers for one of our own targets. No -march=native anywhere: the Debian
+# Eigen-using libraries (KDL, FCL, OMPL) are built for baseline x86-64 and mixing breaks the ABI
+# (shared/research/dynamics_perf.md, "Debian's KDL and -march=native").
+function(chessarm_target_flags target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(CHESSARM_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(CHESSARM_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# chessarm_add_module(<name> SOURCES <src>... [PUBLIC_DEPS <target>...] [PRIVATE_DEPS <target>...])
+# Defines library chessarm_<name> with alias chessarm::<name>, public headers in
+# <module>/include, exported for find_package(chessarm).
+function(chessarm_add_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  set(target chessarm_${name})
+  add_library(${target} STATIC ${ARG_SOURCES})
+  add_library(chessarm::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  chessarm_target_flags(${target})
+  set_property(GLOBAL APPEND PROPERTY CHESSARM_EXPORTED_TARGETS ${target})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+# chessarm_add_test(<module> SOURCES <src>... [DEPS <target>...])
+# One doctest binary per module (test_<module>), one CTest entry per TEST_CASE. Cases in
+# doctest test suite "slow" get the CTest label "slow" (ctest -LE slow skips them).
+function(chessarm_add_test module)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  set(target test_${module})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE chessarm_doctest_main doctest::doctest ${ARG_DEPS})
+  target_compile_definitions(${target} PRIVATE
+    CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CHESSARM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  chessarm_target_flags(${target})
+  doctest_discover_tests(${target} ADD_LABELS 1 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+                         PROPERTIES LABELS ${module})
+endfunction()
+
+# chessarm_add_bench(<name> SOURCES <src>... [DEPS <target>...])
+function(chessarm_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(bench_${name} ${ARG_SOURCES})
+  target_link_libraries(bench_${name} PRIVATE benchmark::benchmark ${ARG_DEPS})
+  target_compile_definitions(bench_${name} PRIVATE
+    CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CHESSARM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  chessarm_target_flags(bench_${name})
+  set_property(GLOBAL APPEND PROPERTY CHESSARM_BENCHES bench_${name})
+endfunction()

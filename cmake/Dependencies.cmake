@@ -1,0 +1,37 @@
+# Every third-party package chessarm uses, found once. Debian 12 packages (scripts/setup).
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# OMPL 1.5.2: the config is omplConfig.cmake (lower-case name), it defines no imported target,
+# and OMPL_LIBRARIES names Boost .so files by absolute path. Wrap the core library only; it
+# carries its own DT_NEEDED on Boost and ODE (shared/research/planning.md §3.2).
+find_package(ompl 1.5 REQUIRED)
+if(NOT TARGET chessarm_ompl)
+  list(GET OMPL_LIBRARIES 0 _chessarm_ompl_core)
+  add_library(chessarm_ompl INTERFACE IMPORTED GLOBAL)
+  set_target_properties(chessarm_ompl PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIRS}"
+    INTERFACE_LINK_LIBRARIES "${_chessarm_ompl_core}")
+endif()
+
+find_package(fcl 0.7 REQUIRED)            # imported target: fcl
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio highgui)
+find_package(apriltag 3.3 REQUIRED)       # imported target: apriltag::apriltag
+find_package(yaml-cpp REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom QUIET)
+if(NOT urdfdom_FOUND)
+  find_library(URDFDOM_MODEL_LIB urdfdom_model REQUIRED)
+  find_path(URDFDOM_INCLUDE_DIR urdf_parser/urdf_parser.h PATH_SUFFIXES urdfdom REQUIRED)
+endif()
+
+if(CHESSARM_TESTS)
+  find_package(doctest REQUIRED)
+  include(/usr/lib/cmake/doctest/doctest.cmake OPTIONAL RESULT_VARIABLE _doctest_cmake)
+  if(NOT _doctest_cmake)
+    include(doctest)
+  endif()
+endif()
+if(CHESSARM_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

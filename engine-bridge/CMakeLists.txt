@@ -1,0 +1,1 @@
+# (engine-bridge: targets added as the module lands)

@@ -1,0 +1,1 @@
+# (planner: targets added as the module lands)

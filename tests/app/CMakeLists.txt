@@ -1,0 +1,1 @@
+# (tests for the chessarm CLI and game loop)

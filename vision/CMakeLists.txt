@@ -1,0 +1,1 @@
+# (vision: targets added as the module lands)
