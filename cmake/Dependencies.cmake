@@ -18,6 +18,7 @@ find_package(fcl 0.7 REQUIRED)            # imported target: fcl
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio highgui)
 find_package(apriltag 3.3 REQUIRED)       # imported target: apriltag::apriltag
 find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # app only: --json output, game journal
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom QUIET)
 if(NOT urdfdom_FOUND)
