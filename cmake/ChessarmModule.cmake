@@ -5,6 +5,10 @@
 # (shared/research/dynamics_perf.md, "Debian's KDL and -march=native").
 function(chessarm_target_flags target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    # GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(CHESSARM_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

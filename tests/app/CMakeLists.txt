@@ -1,1 +1,3 @@
-# (tests for the chessarm CLI and game loop)
+chessarm_add_test(app SOURCES
+  record_test.cpp
+  DEPS chessarm_app)
