@@ -1,0 +1,131 @@
+#pragma once
+/// FirmwareEmulator: the AR4 Teensy (ROS driver firmware 2.1.0 with the Annin fork's PK/JM,
+/// or Annin's official firmware 6.x) and optionally the gripper Nano, each served on its own
+/// pseudo-terminal by a background thread. The real drivers connect to device_path() exactly
+/// as to /dev/ttyACM0. Behaviour follows shared/research/ar4.md §3 (reply formats and
+/// terminators, error state, E-stop latch, calibration sequence and timeouts) and §1.4
+/// (60 deg/s, 30 deg/s^2 stepper limits, AccelStepper-like ramps).
+///
+/// Time: the simulated clock runs `time_scale` times faster than wall time; every firmware
+/// duration (ramps, calibration moves, the 1000 ms ER repeat, RJ moves) is in simulated time.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "chessarm/arm/driver/ar4_params.hpp"
+#include "chessarm/arm/driver/arm_driver.hpp"
+#include "chessarm/arm/driver/gripper.hpp"
+
+namespace chessarm::arm::driver {
+
+/// A fault to inject. Triggers count command lines the Teensy has received since start
+/// (1-based); `after_command = 0` triggers on the next line.
+struct Fault {
+  enum class Kind {
+    kDropReply,   ///< the reply to the triggering line is not sent
+    kGarble,      ///< the reply to the triggering line has its bytes corrupted
+    kDelay,       ///< replies from the triggering line on are delayed by `delay_ms`
+    kDisconnect,  ///< the pty is closed when the triggering line arrives (USB unplug)
+    kEstop,       ///< the E-stop button is pressed when the triggering line arrives
+    kStall,       ///< joint `joint` (1-based) stops moving; its encoder shows the deviation
+  };
+  Kind kind = Kind::kDropReply;
+  std::uint64_t after_command = 0;
+  int delay_ms = 0;
+  int joint = 1;
+};
+/// Parses `drop@N`, `garble@N`, `delay:MS@N`, `disconnect@N`, `estop@N`, `stall:J@N`
+/// (`@N` optional = next line). Throws std::invalid_argument naming the text and the rule.
+Fault parse_fault(const std::string& text);
+std::string to_string(const Fault& fault);
+
+struct EmulatorOptions {
+  Protocol protocol = Protocol::kRos21;
+  Ar4Model model = Ar4Model::kMk3;
+  double time_scale = 1.0;  ///< simulated seconds per wall second, > 0
+  /// Start with encoders referenced (as after a calibration). false = power-on state: the
+  /// encoders read 0 wherever the arm stands, so the reported position is wrong until JC/LL.
+  bool start_calibrated = true;
+  /// True joint position at power-on [rad, Annin convention]; default: zeros (ROS rest).
+  std::optional<Eigen::VectorXd> initial_q;
+  /// Also serve a gripper Nano on a second pty (gripper_device_path()).
+  bool with_gripper = true;
+  NanoFirmware nano_firmware = NanoFirmware::kRos;
+  /// Annin official firmware: per-joint calibration base offsets added at the switch [deg]
+  /// (FW6.3 compiles in -1, 1.5, 4.1, -2, 3.1, -0.5; zeros make the emulator exact).
+  std::array<double, kAr4Joints> annin_cal_base_offset_deg{};
+  std::vector<Fault> faults;
+};
+
+/// A gripper action the simulated world can react to (attach a piece when closing).
+struct GripperEvent {
+  double sim_time_s = 0.0;
+  bool closed = false;        ///< servo at/below half travel, or pneumatic output on
+  double servo_deg = 0.0;
+  bool pneumatic = false;     ///< from ONX8/OFX8 rather than SV0P
+  Eigen::VectorXd q;          ///< true arm joints when it happened [rad]
+};
+
+struct GripperState {
+  double servo_deg = 30.0;    ///< ROS Nano boots at 30 deg, official at 20 deg
+  bool output8 = false;       ///< pneumatic valve (ONX8 = on = closed)
+};
+
+/// The emulated boards. Thread-safe accessors; the serving thread starts in the constructor.
+class FirmwareEmulator {
+ public:
+  /// Creates the pty pair(s) and starts serving. Throws std::runtime_error if no pty can be
+  /// opened and std::invalid_argument for bad options (naming the field).
+  explicit FirmwareEmulator(EmulatorOptions options = {});
+  ~FirmwareEmulator();
+  FirmwareEmulator(const FirmwareEmulator&) = delete;
+  FirmwareEmulator& operator=(const FirmwareEmulator&) = delete;
+
+  /// The Teensy's pty slave, e.g. /dev/pts/7. Changes after replug().
+  std::string device_path() const;
+  /// The Nano's pty slave ("" without a gripper).
+  std::string gripper_device_path() const;
+
+  /// True joint positions / velocities [rad, rad/s, Annin convention].
+  Eigen::VectorXd joint_positions() const;
+  Eigen::VectorXd joint_velocities() const;
+  GripperState gripper_state() const;
+  std::vector<GripperEvent> gripper_events() const;
+  /// Called from the serving thread on every gripper action (keep it short).
+  void on_gripper_event(std::function<void(const GripperEvent&)> callback);
+
+  /// E-stop button: press latches (motion stops); release allows RE to clear the latch.
+  void press_estop();
+  void release_estop();
+  bool estop_latched() const;
+  /// Adds a fault at run time (its trigger counts lines from start, like options.faults).
+  void inject(const Fault& fault);
+  /// Simulates a Teensy reset (power cycle): state machine back to "no model", motion stopped;
+  /// `keep_calibration` keeps the encoder reference.
+  void reset(bool keep_calibration = true);
+  /// After a kDisconnect fault: opens a new pty (new device_path()), board keeps its state.
+  void replug();
+
+  /// Bytes / command lines received by the Teensy since start.
+  std::uint64_t received_bytes() const;
+  std::uint64_t received_lines() const;
+  /// Every command line received (without terminator), in order.
+  std::vector<std::string> received_log() const;
+  /// The ROS firmware is in its unrecoverable error state.
+  bool in_error_state() const;
+  /// Simulated time since start [s].
+  double sim_time() const;
+  const EmulatorOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace chessarm::arm::driver
