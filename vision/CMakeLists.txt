@@ -1,1 +1,17 @@
-# (vision: targets added as the module lands)
+# vision: camera model, renderer (simulated camera), calibration; AprilTag board pose, square
+# observation and move inference (vision-perception adds its sources to this list).
+chessarm_add_module(vision
+  SOURCES
+    src/camera_model.cpp
+    src/scene.cpp
+    src/solids.cpp
+    src/renderer.cpp
+    src/tag36h11.cpp
+    src/tags.cpp
+    src/board_pose.cpp
+    src/squares.cpp
+    src/stability.cpp
+    src/move_inference.cpp
+  PUBLIC_DEPS chessarm::board chessarm::common Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE_DEPS apriltag::apriltag apriltag::apriltag-utils
+)

@@ -1,0 +1,109 @@
+#pragma once
+/// Per-square observation: empty / white piece / black piece with a confidence, from one image
+/// and the board pose.
+///
+/// Sampling (where to look): for each square a short column of points around the centre of a
+/// piece's base, from the surface up to `column_height_m`, projected into the raw image with
+/// the full camera model. Looking at the base, not at the square's outline, is what keeps tall
+/// pieces in an oblique view from spilling into the squares behind them
+/// (research/chess_robots.md §3.2: "systems that look at an angle sample square regions offset
+/// towards the piece base"). Points hidden behind a taller piece standing nearer the camera
+/// are dropped where that piece was already found (front-to-back scan, see squares.cpp).
+///
+/// Normalisation (robust to lighting): every sample is divided by the brightness of the board
+/// border next to its square relative to the mean border brightness (removes smooth lighting
+/// gradients and exposure changes), then compared with the empty appearance of its own square
+/// class (light or dark), estimated from the image itself (the dominant cluster of that class)
+/// or, when a reference is given, per square from a frame whose position is known.
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "chessarm/board/geometry.hpp"
+#include "chessarm/board/position.hpp"
+#include "chessarm/vision/camera_model.hpp"
+
+namespace chessarm::vision {
+
+enum class SquareState : uint8_t { kEmpty, kWhite, kBlack };
+
+/// '.', 'w', 'b'.
+char to_char(SquareState s);
+
+/// One square's reading.
+struct SquareObservation {
+  SquareState state = SquareState::kEmpty;
+  /// Confidence in `state`, in [0, 1]: the margin of the best class over the second, mapped
+  /// through 1 - exp(-margin / scale). Below ~0.3 the square is effectively unreadable.
+  double confidence = 0.0;
+  /// Fraction of the sample points that were visible (not hidden by nearer pieces, inside the
+  /// image) [0, 1].
+  double visible_fraction = 0.0;
+};
+
+/// All 64 squares, indexed by board::Square::index() (a1 = 0 ... h8 = 63).
+struct SquareObservations {
+  std::array<SquareObservation, 64> squares{};
+
+  const SquareObservation& operator[](board::Square s) const { return squares[s.index()]; }
+  SquareObservation& operator[](board::Square s) { return squares[s.index()]; }
+  /// 64 characters a8, b8, ..., h8, a7, ..., h1 (diagram order) of '.', 'w', 'b'.
+  std::string to_string() const;
+  /// 8 lines "8 . b . ..." from rank 8 down, then "  a b c d e f g h".
+  std::string diagram() const;
+  /// Parses the 64-character form of to_string(); confidence 1. nullopt on bad input.
+  static std::optional<SquareObservations> parse(const std::string& text);
+  /// The occupancy of a position (confidence 1).
+  static SquareObservations from_position(const board::Position& position);
+};
+
+/// Appearance of the board learned from one frame whose position is known (a reference frame,
+/// e.g. after the arm's last move or at the start of the game).
+struct SquareReference {
+  /// Normalised mean colour (BGR) of each empty square; valid where `known_empty` is set.
+  std::array<cv::Vec3d, 64> empty_colour{};
+  std::array<bool, 64> known_empty{};
+  /// Normalised mean colours of white and black pieces at their bases.
+  std::optional<cv::Vec3d> white_colour, black_colour;
+};
+
+struct SquareOptions {
+  /// Height of the sampled column above the surface [m]; defaults to 1/3 of the shortest
+  /// piece when <= 0.
+  double column_height_m = 0.0;
+  /// Radius of the sampled column [m]; defaults to 0.3 x the smallest base diameter when <= 0.
+  double column_radius_m = 0.0;
+  /// Colour distance [grey levels] at which the confidence reaches 1 - 1/e.
+  double confidence_scale = 12.0;
+  /// @throws std::invalid_argument
+  void validate() const;
+};
+
+/// Reads the 64 squares from a raw image.
+/// @param image   BGR (CV_8UC3) image of `camera`
+/// @param X_CB    board pose: board frame B in camera frame C [m]
+/// @param reference  optional appearance learned from a frame with known position
+/// @throws std::invalid_argument for a bad image type or options.
+SquareObservations observe_squares(const cv::Mat& image, const CameraModel& camera,
+                                   const Eigen::Isometry3d& X_CB,
+                                   const board::BoardGeometry& geometry,
+                                   const SquareReference* reference = nullptr,
+                                   const SquareOptions& options = {});
+
+/// Learns a reference from an image whose position is known.
+SquareReference make_reference(const cv::Mat& image, const CameraModel& camera,
+                               const Eigen::Isometry3d& X_CB,
+                               const board::BoardGeometry& geometry,
+                               const board::Position& position, const SquareOptions& options = {});
+
+/// The top-down rectified image of the playing area plus its border, `px_per_square` pixels per
+/// square, rank 8 at the top and the a-file on the left (a diagram view).
+cv::Mat rectified_board(const cv::Mat& image, const CameraModel& camera,
+                        const Eigen::Isometry3d& X_CB, const board::BoardGeometry& geometry,
+                        int px_per_square = 48);
+
+}  // namespace chessarm::vision

@@ -1,0 +1,193 @@
+#include "chessarm/vision/move_inference.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include "chessarm/board/notation.hpp"
+
+namespace chessarm::vision {
+namespace {
+
+using board::Move;
+using board::Position;
+using board::Square;
+
+SquareState state_of(const Position& p, Square s) {
+  const auto piece = p.piece_on(s);
+  if (!piece) return SquareState::kEmpty;
+  return piece->color == board::Color::kWhite ? SquareState::kWhite : SquareState::kBlack;
+}
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+// Squares a move changes: from, to, the en passant victim, the castling rook's two squares.
+std::vector<Square> touched(const Position& p, const Move& m) {
+  std::vector<Square> out = {m.from, m.to};
+  const auto info = p.classify(m);
+  if (info.captured_square && *info.captured_square != m.to) out.push_back(*info.captured_square);
+  if (info.rook_from) out.push_back(*info.rook_from);
+  if (info.rook_to) out.push_back(*info.rook_to);
+  return out;
+}
+
+double move_cost(const Position& p, const Move& m, const SquareObservations& before,
+                 const SquareObservations& after, double* weakest_confidence,
+                 Square* weakest_square) {
+  const Position next = p.play(m);
+  const auto t = touched(p, m);
+  double cost = 0;
+  *weakest_confidence = 1.0;
+  for (int i = 0; i < 64; ++i) {
+    const Square s(i);
+    const auto& a = after[s];
+    const bool is_touched = std::find(t.begin(), t.end(), s) != t.end();
+    if (is_touched) {
+      if (a.state != state_of(next, s)) {
+        cost += a.confidence;
+      } else {
+        cost += (1.0 - a.confidence) * 0.5;
+      }
+      if (a.confidence < *weakest_confidence) {
+        *weakest_confidence = a.confidence;
+        *weakest_square = s;
+      }
+    } else {
+      const auto& b = before[s];
+      if (a.state != b.state) cost += std::min(a.confidence, b.confidence);
+    }
+  }
+  return cost;
+}
+
+std::string describe(const Position& p, const Move& m) {
+  std::string uci = board::to_uci(m);
+  if (m.promotion) uci.pop_back();
+  const auto info = p.classify(m);
+  std::string out = uci;
+  if (info.castling) out += " (castling)";
+  if (info.en_passant) out += " (en passant)";
+  if (info.promotion) out += " (promotion)";
+  return out;
+}
+
+}  // namespace
+
+void InferenceOptions::validate() const {
+  if (!(max_cost >= 0)) {
+    throw std::invalid_argument("inference.max_cost = " + fmt(max_cost) + ": must be >= 0");
+  }
+  if (!(min_margin > 0)) {
+    throw std::invalid_argument("inference.min_margin = " + fmt(min_margin) + ": must be > 0");
+  }
+  if (!(min_touched_confidence >= 0 && min_touched_confidence <= 1)) {
+    throw std::invalid_argument("inference.min_touched_confidence = " +
+                                fmt(min_touched_confidence) + ": must be in [0, 1]");
+  }
+  if (promotion && (*promotion == board::PieceType::kPawn ||
+                    *promotion == board::PieceType::kKing)) {
+    throw std::invalid_argument("inference.promotion = " +
+                                std::string(board::to_string(*promotion)) +
+                                ": must be knight, bishop, rook or queen");
+  }
+}
+
+std::vector<std::string> changed_squares(const SquareObservations& before,
+                                         const SquareObservations& after) {
+  std::vector<std::string> out;
+  for (int rank = 7; rank >= 0; --rank) {
+    for (int file = 0; file < 8; ++file) {
+      const Square s = Square::at(file, rank);
+      if (before[s].state != after[s].state) {
+        out.push_back(s.to_string() + " " + to_char(before[s].state) + "->" +
+                      to_char(after[s].state));
+      }
+    }
+  }
+  return out;
+}
+
+Expected<InferredMove, InferenceError> infer_move(const Position& position,
+                                                  const SquareObservations& before,
+                                                  const SquareObservations& after,
+                                                  const InferenceOptions& options) {
+  options.validate();
+  const auto changed = changed_squares(before, after);
+  std::string changed_text;
+  for (const auto& c : changed) changed_text += (changed_text.empty() ? "" : ", ") + c;
+  if (changed.empty()) {
+    return fail(InferenceErrorCode::kNoChange, "no square changed between the two frames");
+  }
+
+  // One candidate per (from, to): promotions to different pieces look alike.
+  struct Scored {
+    Move move;
+    double cost;
+    double weakest_confidence;
+    Square weakest_square;
+  };
+  std::vector<Scored> scored;
+  for (const Move& m : position.legal_moves()) {
+    if (m.promotion && *m.promotion != board::PieceType::kQueen) continue;
+    Scored s{m, 0, 1.0, m.from};
+    s.cost = move_cost(position, m, before, after, &s.weakest_confidence, &s.weakest_square);
+    scored.push_back(s);
+  }
+  std::sort(scored.begin(), scored.end(),
+            [](const Scored& a, const Scored& b) { return a.cost < b.cost; });
+
+  InferredMove out;
+  for (size_t i = 0; i < scored.size() && i < 5; ++i) {
+    out.ranked.push_back({scored[i].move, scored[i].cost});
+  }
+  if (scored.empty() || scored.front().cost > options.max_cost) {
+    std::string best;
+    if (!scored.empty()) {
+      best = "; closest legal move " + describe(position, scored.front().move) + " (cost " +
+             fmt(scored.front().cost) + ")";
+    }
+    return fail(InferenceErrorCode::kNoLegalMatch,
+                "no legal move for " + std::string(board::to_string(position.side_to_move())) +
+                    " matches the change (changed: " + changed_text + ")" + best);
+  }
+  const Scored& best = scored.front();
+  out.cost = best.cost;
+  out.margin = scored.size() > 1 ? scored[1].cost - best.cost
+                                 : std::numeric_limits<double>::infinity();
+  if (out.margin < options.min_margin) {
+    std::string list;
+    for (const auto& s : scored) {
+      if (s.cost - best.cost >= options.min_margin) break;
+      list += (list.empty() ? "" : ", ") + describe(position, s.move) + " (cost " + fmt(s.cost) +
+              ")";
+    }
+    return fail(InferenceErrorCode::kAmbiguous,
+                "ambiguous: " + list + " fit about equally (changed: " + changed_text + ")");
+  }
+  if (best.weakest_confidence < options.min_touched_confidence) {
+    return fail(InferenceErrorCode::kUnreadable,
+                "best fit " + describe(position, best.move) + " needs square " +
+                    best.weakest_square.to_string() + ", read with confidence " +
+                    fmt(best.weakest_confidence) + " < " + fmt(options.min_touched_confidence) +
+                    " (re-seat the piece or clear the view)");
+  }
+  out.move = best.move;
+  if (best.move.promotion) {
+    if (!options.promotion) {
+      return fail(InferenceErrorCode::kPromotionPiece,
+                  "promotion " + describe(position, best.move) +
+                      ": the new piece cannot be told from the image; ask which piece "
+                      "(knight, bishop, rook or queen)");
+    }
+    out.move.promotion = options.promotion;
+  }
+  return out;
+}
+
+}  // namespace chessarm::vision

@@ -1,0 +1,485 @@
+#include "chessarm/vision/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "chessarm/vision/tag36h11.hpp"
+#include "solids.hpp"
+
+namespace chessarm::vision {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+void require(bool ok, const std::string& field, double value, const std::string& rule) {
+  if (!ok) throw std::invalid_argument("render." + field + " = " + num(value) + ": " + rule);
+}
+
+// Colours (BGR albedo, 0..1): a green-and-buff tournament board in a brown wooden frame, so
+// ivory pieces are brighter than the light squares and black pieces darker than the dark ones.
+const cv::Vec3f kLightSquare(0.58f, 0.74f, 0.82f);
+const cv::Vec3f kDarkSquare(0.30f, 0.50f, 0.34f);
+const cv::Vec3f kBorder(0.16f, 0.25f, 0.36f);
+const cv::Vec3f kTagBlack(0.04f, 0.04f, 0.04f);
+const cv::Vec3f kTagWhite(0.93f, 0.93f, 0.93f);
+const cv::Vec3f kTable(0.40f, 0.42f, 0.44f);
+const cv::Vec3f kTray(0.22f, 0.22f, 0.24f);
+const cv::Vec3f kWall(0.30f, 0.30f, 0.31f);
+const cv::Vec3f kPaperGrey(0.45f, 0.47f, 0.48f);
+// Image value of albedo 1 lit head-on by the nominal light plus nominal ambient is 255.
+constexpr float kExposure = 1.0f / 1.35f;
+constexpr double kTexel = 0.0005;     // board texture resolution [m]
+constexpr double kShadowRes = 0.002;  // shadow map resolution [m]
+constexpr double kShadowMargin = 0.35;
+
+struct TagCells {
+  board::TagPlacement tag;
+  TagPattern pattern;
+};
+
+cv::Vec3f board_colour(const board::BoardGeometry& g, const std::vector<TagCells>& tags,
+                       double x, double y) {
+  for (const TagCells& t : tags) {
+    const double dx = x - t.tag.p_BM.x, dy = y - t.tag.p_BM.y;
+    const double c = std::cos(t.tag.yaw_rad), s = std::sin(t.tag.yaw_rad);
+    const double mx = c * dx + s * dy, my = -s * dx + c * dy;  // in tag frame M
+    const double cell = t.tag.size_m / 8.0;
+    const int col = static_cast<int>(std::floor(mx / cell + 5.0));
+    const int row = static_cast<int>(std::floor(5.0 - my / cell));  // row 0 at +y_M (top)
+    if (col >= 0 && col < 10 && row >= 0 && row < 10) {
+      return t.pattern.white[row][col] ? kTagWhite : kTagBlack;
+    }
+  }
+  const double sx = x - g.border_width_m, sy = y - g.border_width_m;
+  const double side = 8.0 * g.square_size_m;
+  if (sx >= 0.0 && sy >= 0.0 && sx < side && sy < side) {
+    const int f = static_cast<int>(sx / g.square_size_m), r = static_cast<int>(sy / g.square_size_m);
+    return ((f + r) % 2 == 0) ? kDarkSquare : kLightSquare;  // a1 is dark
+  }
+  return kBorder;
+}
+
+// Bilinear lookup in a CV_32FC3 texture whose texel (i, j) covers [i, i+1) x [j, j+1) * res
+// starting at (x0, y0).
+inline cv::Vec3f sample3(const cv::Mat& tex, double res, double x, double y) {
+  const float fx = static_cast<float>(x / res - 0.5), fy = static_cast<float>(y / res - 0.5);
+  int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
+  float ax = fx - i, ay = fy - j;
+  const int w = tex.cols, h = tex.rows;
+  if (i < 0) { i = 0; ax = 0; }
+  if (j < 0) { j = 0; ay = 0; }
+  if (i >= w - 1) { i = w - 2; ax = 1; }
+  if (j >= h - 1) { j = h - 2; ay = 1; }
+  const cv::Vec3f* r0 = tex.ptr<cv::Vec3f>(j);
+  const cv::Vec3f* r1 = tex.ptr<cv::Vec3f>(j + 1);
+  return (r0[i] * (1 - ax) + r0[i + 1] * ax) * (1 - ay) + (r1[i] * (1 - ax) + r1[i + 1] * ax) * ay;
+}
+
+struct ShadowMap {
+  double x0 = 0, y0 = 0;
+  cv::Mat lit;  // CV_32F, 1 = fully lit
+  float at(double x, double y) const {
+    const float fx = static_cast<float>((x - x0) / kShadowRes - 0.5);
+    const float fy = static_cast<float>((y - y0) / kShadowRes - 0.5);
+    const int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
+    if (i < 0 || j < 0 || i >= lit.cols - 1 || j >= lit.rows - 1) return 1.0f;
+    const float ax = fx - i, ay = fy - j;
+    const float* r0 = lit.ptr<float>(j);
+    const float* r1 = lit.ptr<float>(j + 1);
+    return (r0[i] * (1 - ax) + r0[i + 1] * ax) * (1 - ay) + (r1[i] * (1 - ax) + r1[i + 1] * ax) * ay;
+  }
+};
+
+std::string geometry_key(const board::BoardGeometry& g) {
+  std::ostringstream s;
+  s.precision(17);
+  s << g.square_size_m << ' ' << g.border_width_m << ' ' << g.tag_family;
+  for (const auto& t : g.tags) s << ' ' << t.id << ' ' << t.size_m << ' ' << t.p_BM.x << ' ' << t.p_BM.y << ' ' << t.yaw_rad;
+  return s.str();
+}
+
+bool same_camera(const CameraModel& a, const CameraModel& b) {
+  return a.width_px == b.width_px && a.height_px == b.height_px && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.skew == b.skew && a.distortion == b.distortion;
+}
+
+struct PixelBox {
+  int u0, u1, v0, v1;  // inclusive-exclusive
+};
+
+PixelBox project_box(const std::array<Eigen::Vector3d, 8>& corners_B, const CameraModel& cam,
+                     const Eigen::Isometry3d& X_CB) {
+  double u0 = 1e18, u1 = -1e18, v0 = 1e18, v1 = -1e18;
+  for (const auto& c : corners_B) {
+    const auto uv = cam.project(X_CB * c);
+    if (!uv) return {0, cam.width_px, 0, cam.height_px};
+    u0 = std::min(u0, uv->x());
+    u1 = std::max(u1, uv->x());
+    v0 = std::min(v0, uv->y());
+    v1 = std::max(v1, uv->y());
+  }
+  const double m = 4.0;
+  const auto clampi = [](double v, int hi) {
+    return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi)));
+  };
+  return {clampi(std::floor(u0 - m), cam.width_px), clampi(std::ceil(u1 + m) + 1, cam.width_px),
+          clampi(std::floor(v0 - m), cam.height_px), clampi(std::ceil(v1 + m) + 1, cam.height_px)};
+}
+
+}  // namespace
+
+void RenderOptions::validate() const {
+  require(light_dir_B.allFinite() && light_dir_B.z() > 0.0, "light_dir_B.z", light_dir_B.z(),
+          "the light must come from above the board (z > 0, finite)");
+  require(std::isfinite(light_intensity) && light_intensity >= 0.0, "light_intensity",
+          light_intensity, "must be finite and >= 0");
+  require(std::isfinite(ambient) && ambient >= 0.0, "ambient", ambient, "must be finite and >= 0");
+  require(std::isfinite(gradient) && gradient >= 0.0 && gradient < 1.0, "gradient", gradient,
+          "must be in [0, 1)");
+  require(std::isfinite(shadow_softness_m) && shadow_softness_m >= 0.0 && shadow_softness_m <= 0.1,
+          "shadow_softness_m", shadow_softness_m, "must be in [0, 0.1] m");
+  require(std::isfinite(noise_sigma) && noise_sigma >= 0.0 && noise_sigma <= 100.0, "noise_sigma",
+          noise_sigma, "must be in [0, 100] grey levels");
+  require(std::isfinite(blur_sigma_px) && blur_sigma_px >= 0.0 && blur_sigma_px <= 20.0,
+          "blur_sigma_px", blur_sigma_px, "must be in [0, 20] px");
+  require(supersample >= 1 && supersample <= 4, "supersample", supersample, "must be 1, 2, 3 or 4");
+}
+
+std::vector<Eigen::Vector3d> ChessboardTarget::corners_T() const {
+  std::vector<Eigen::Vector3d> c;
+  for (int r = 0; r < inner_rows; ++r) {
+    for (int k = 0; k < inner_cols; ++k) c.emplace_back(k * square_m, r * square_m, 0.0);
+  }
+  return c;
+}
+
+namespace {
+
+struct RenderCache {
+  CameraModel camera;  // the (supersampled) camera the ray cache belongs to
+  bool has_camera = false;
+  std::vector<cv::Vec2f> rays;  // undistorted normalized (x, y) per pixel
+  std::string board_key;
+  cv::Mat board_tex;  // CV_32FC3
+
+  const std::vector<cv::Vec2f>& rays_for(const CameraModel& cam) {
+    if (has_camera && same_camera(cam, camera)) return rays;
+    camera = cam;
+    has_camera = true;
+    rays.resize(static_cast<size_t>(cam.width_px) * cam.height_px);
+    cv::parallel_for_(cv::Range(0, cam.height_px), [&](const cv::Range& r) {
+      for (int v = r.start; v < r.end; ++v) {
+        for (int u = 0; u < cam.width_px; ++u) {
+          const Eigen::Vector3d d = cam.ray({static_cast<double>(u), static_cast<double>(v)});
+          rays[static_cast<size_t>(v) * cam.width_px + u] =
+              cv::Vec2f(static_cast<float>(d.x()), static_cast<float>(d.y()));
+        }
+      }
+    });
+    return rays;
+  }
+
+  const cv::Mat& texture_for(const board::BoardGeometry& g) {
+    const std::string key = geometry_key(g);
+    if (key == board_key && !board_tex.empty()) return board_tex;
+    if (g.tag_family != "tag36h11") {
+      throw std::invalid_argument("board.tag_family = " + g.tag_family +
+                                  ": the renderer draws tag36h11 only");
+    }
+    std::vector<TagCells> tags;
+    for (const auto& t : g.tags) tags.push_back({t, tag36h11_pattern(t.id)});
+    const double L = g.outer_size_m();
+    const int n = static_cast<int>(std::ceil(L / kTexel));
+    cv::Mat tex(n, n, CV_32FC3);
+    cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
+      for (int j = r.start; j < r.end; ++j) {
+        cv::Vec3f* row = tex.ptr<cv::Vec3f>(j);
+        for (int i = 0; i < n; ++i) {
+          cv::Vec3f acc(0, 0, 0);
+          for (int s = 0; s < 4; ++s) {  // 2 x 2 supersampling inside the texel
+            const double x = (i + 0.25 + 0.5 * (s & 1)) * kTexel;
+            const double y = (j + 0.25 + 0.5 * (s >> 1)) * kTexel;
+            acc += board_colour(g, tags, x, y);
+          }
+          row[i] = acc * 0.25f;
+        }
+      }
+    });
+    board_tex = tex;
+    board_key = key;
+    return board_tex;
+  }
+
+  cv::Mat finish(cv::Mat img, const CameraModel& camera_out, const RenderOptions& o) const {
+    if (img.size() != camera_out.size()) {
+      cv::resize(img, img, camera_out.size(), 0, 0, cv::INTER_AREA);
+    }
+    if (o.blur_sigma_px > 0.0) cv::GaussianBlur(img, img, cv::Size(0, 0), o.blur_sigma_px);
+    if (o.gradient > 0.0) {
+      const int w = img.cols;
+      std::vector<float> gain(w);
+      for (int u = 0; u < w; ++u) {
+        gain[u] = static_cast<float>(1.0 + o.gradient * (2.0 * (u + 0.5) / w - 1.0));
+      }
+      for (int v = 0; v < img.rows; ++v) {
+        cv::Vec3f* row = img.ptr<cv::Vec3f>(v);
+        for (int u = 0; u < w; ++u) row[u] *= gain[u];
+      }
+    }
+    cv::Mat out;
+    if (o.noise_sigma > 0.0) {
+      img.convertTo(img, CV_32FC3, 255.0);
+      cv::Mat noise(img.size(), CV_32FC3);
+      cv::RNG rng(o.seed);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, o.noise_sigma);
+      img += noise;
+      img.convertTo(out, CV_8UC3);
+    } else {
+      img.convertTo(out, CV_8UC3, 255.0);
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+struct Renderer::Impl : RenderCache {};
+
+Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
+Renderer::~Renderer() = default;
+
+cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camera_in,
+                         const Eigen::Isometry3d& X_CB, const RenderOptions& o) {
+  camera_in.validate();
+  o.validate();
+  const board::BoardGeometry& g = scene.geometry;
+  g.validate();
+  const Eigen::Isometry3d X_BC = X_CB.inverse();
+  const Eigen::Vector3d p_BC = X_BC.translation();
+  if (!(p_BC.z() > 0.0)) {
+    throw std::invalid_argument("render.X_CB: camera at z_B = " + num(p_BC.z()) +
+                                " m: must be above the board surface (z > 0)");
+  }
+  const CameraModel cam = o.supersample > 1 ? camera_in.scaled(o.supersample) : camera_in;
+  const std::vector<cv::Vec2f>& rays = impl_->rays_for(cam);
+  const cv::Mat& tex = impl_->texture_for(g);
+
+  // Solids: pieces and the hand.
+  std::vector<detail::Solid> solids;
+  solids.reserve(scene.pieces.size() + 1);
+  for (const PhysicalPiece& p : scene.pieces) {
+    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(p.yaw_rad)) {
+      throw std::invalid_argument("render.scene: piece " + p.piece.name() +
+                                  " has a non-finite position or yaw");
+    }
+    solids.push_back(detail::make_piece(p, g.piece(p.piece.type)));
+  }
+  if (scene.occluder) {
+    const Occluder& oc = *scene.occluder;
+    if (!oc.p_B_palm.allFinite() || !(oc.scale > 0.0) || !std::isfinite(oc.yaw_rad)) {
+      throw std::invalid_argument("render.scene.occluder: position and yaw must be finite and "
+                                  "scale > 0");
+    }
+    solids.push_back(detail::make_hand(oc));
+  }
+  const Eigen::Vector3d L = o.light_dir_B.normalized();
+  const float I = static_cast<float>(o.light_intensity), amb = static_cast<float>(o.ambient);
+
+  // Shadow map on the surface plane z = 0.
+  const double Lb = g.outer_size_m();
+  ShadowMap shadow;
+  shadow.x0 = -kShadowMargin;
+  shadow.y0 = -kShadowMargin;
+  const int ns = static_cast<int>(std::ceil((Lb + 2 * kShadowMargin) / kShadowRes));
+  shadow.lit = cv::Mat(ns, ns, CV_32F, cv::Scalar(1.0f));
+  if (o.shadows && !solids.empty()) {
+    for (const detail::Solid& s : solids) {
+      double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+      for (const Eigen::Vector3d& c : s.box_corners_B()) {
+        const double zc = std::max(c.z(), 0.0);
+        for (const Eigen::Vector3d& q : {Eigen::Vector3d(c - (zc / L.z()) * L), c}) {
+          x0 = std::min(x0, q.x());
+          x1 = std::max(x1, q.x());
+          y0 = std::min(y0, q.y());
+          y1 = std::max(y1, q.y());
+        }
+      }
+      const int i0 = std::max(0, static_cast<int>((x0 - shadow.x0) / kShadowRes));
+      const int i1 = std::min(ns, static_cast<int>((x1 - shadow.x0) / kShadowRes) + 2);
+      const int j0 = std::max(0, static_cast<int>((y0 - shadow.y0) / kShadowRes));
+      const int j1 = std::min(ns, static_cast<int>((y1 - shadow.y0) / kShadowRes) + 2);
+      const Eigen::Vector3d d_L = s.X_LB.linear() * L;
+      for (int j = j0; j < j1; ++j) {
+        float* row = shadow.lit.ptr<float>(j);
+        for (int i = i0; i < i1; ++i) {
+          if (row[i] == 0.0f) continue;
+          const Eigen::Vector3d p(shadow.x0 + (i + 0.5) * kShadowRes,
+                                  shadow.y0 + (j + 0.5) * kShadowRes, 0.0);
+          detail::Hit h{};
+          if (s.intersect(s.X_LB * p, d_L, 1e-7, 1e3, &h)) row[i] = 0.0f;
+        }
+      }
+    }
+    const double sigma = o.shadow_softness_m / kShadowRes;
+    if (sigma > 0.05) cv::GaussianBlur(shadow.lit, shadow.lit, cv::Size(0, 0), sigma);
+  }
+
+  // Tray and reserve areas: dark plates on the surface plane, bounding their slots.
+  std::vector<Eigen::AlignedBox2d> plates;
+  const double pad = 0.5 * g.square_size_m;
+  if (!g.tray_slots_B.empty()) {
+    Eigen::AlignedBox2d b;
+    for (const auto& p : g.tray_slots_B) b.extend(Eigen::Vector2d(p.x, p.y));
+    plates.emplace_back(b.min() - Eigen::Vector2d(pad, pad), b.max() + Eigen::Vector2d(pad, pad));
+  }
+  if (!g.reserve_slots.empty()) {
+    Eigen::AlignedBox2d b;
+    for (const auto& p : g.reserve_slots) b.extend(Eigen::Vector2d(p.p_B.x, p.p_B.y));
+    plates.emplace_back(b.min() - Eigen::Vector2d(pad, pad), b.max() + Eigen::Vector2d(pad, pad));
+  }
+
+  std::vector<PixelBox> boxes;
+  for (const detail::Solid& s : solids) boxes.push_back(project_box(s.box_corners_B(), cam, X_CB));
+
+  const int W = cam.width_px, H = cam.height_px;
+  cv::Mat img(H, W, CV_32FC3);
+  const Eigen::Matrix3f R_BC = X_BC.linear().cast<float>();
+  const Eigen::Vector3d o_B = p_BC;
+  const double thick = g.thickness_m;
+  const float Lz = static_cast<float>(L.z());
+  const Eigen::Vector3f Lf = L.cast<float>();
+  std::vector<Eigen::Vector3d> o_L(solids.size());
+  for (size_t k = 0; k < solids.size(); ++k) o_L[k] = solids[k].X_LB * o_B;
+
+  cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& range) {
+    std::vector<double> depth(W);
+    for (int v = range.start; v < range.end; ++v) {
+      cv::Vec3f* row = img.ptr<cv::Vec3f>(v);
+      const cv::Vec2f* ray_row = rays.data() + static_cast<size_t>(v) * W;
+      for (int u = 0; u < W; ++u) {
+        const Eigen::Vector3f d = R_BC * Eigen::Vector3f(ray_row[u][0], ray_row[u][1], 1.0f);
+        cv::Vec3f c = kWall;
+        float light = amb + I * 0.5f;
+        double t = std::numeric_limits<double>::infinity();
+        if (d.z() < -1e-7f) {
+          t = -o_B.z() / d.z();
+          const double x = o_B.x() + t * d.x(), y = o_B.y() + t * d.y();
+          if (x >= 0.0 && y >= 0.0 && x <= Lb && y <= Lb) {
+            c = sample3(tex, kTexel, x, y);
+            light = amb + I * Lz * shadow.at(x, y);
+          } else {
+            bool on_plate = false;
+            for (const auto& pl : plates) on_plate |= pl.contains(Eigen::Vector2d(x, y));
+            if (on_plate) {
+              c = kTray;
+              light = amb + I * Lz * shadow.at(x, y);
+            } else {
+              t = (-thick - o_B.z()) / d.z();
+              const double xt = o_B.x() + t * d.x(), yt = o_B.y() + t * d.y();
+              if (xt >= 0.0 && yt >= 0.0 && xt <= Lb && yt <= Lb) {
+                c = kBorder * 0.8f;  // the board's side face
+                light = amb + I * 0.25f;
+              } else {
+                c = kTable;
+                light = amb + I * Lz * shadow.at(xt, yt);
+              }
+            }
+          }
+        }
+        row[u] = c * (light * kExposure);
+        depth[u] = t;
+      }
+      for (size_t k = 0; k < solids.size(); ++k) {
+        const PixelBox& b = boxes[k];
+        if (v < b.v0 || v >= b.v1) continue;
+        const detail::Solid& s = solids[k];
+        const Eigen::Matrix3d R_LB = s.X_LB.linear();
+        for (int u = b.u0; u < b.u1; ++u) {
+          const Eigen::Vector3d d =
+              X_BC.linear() * Eigen::Vector3d(ray_row[u][0], ray_row[u][1], 1.0);
+          detail::Hit h{};
+          if (!s.intersect(o_L[k], R_LB * d, 1e-6, depth[u], &h)) continue;
+          depth[u] = h.t;
+          Eigen::Vector3f n = (s.X_BL.linear() * h.n_L).normalized().cast<float>();
+          const Eigen::Vector3f df = d.normalized().cast<float>();
+          if (n.dot(df) > 0.0f) n = -n;
+          const float ndl = std::max(0.0f, n.dot(Lf));
+          const Eigen::Vector3f hv = (Lf - df).normalized();
+          const float spec =
+              ndl > 0.0f ? s.specular * I * std::pow(std::max(0.0f, n.dot(hv)), s.shininess) : 0.0f;
+          const float lit = (amb + I * ndl) * kExposure;
+          row[u] = cv::Vec3f(s.albedo[0] * lit + spec, s.albedo[1] * lit + spec,
+                             s.albedo[2] * lit + spec);
+        }
+      }
+    }
+  });
+  return impl_->finish(img, camera_in, o);
+}
+
+cv::Mat render(const SceneDescription& scene, const CameraModel& camera,
+               const Eigen::Isometry3d& X_CB, const RenderOptions& options) {
+  thread_local Renderer renderer;
+  return renderer.render(scene, camera, X_CB, options);
+}
+
+cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraModel& camera_in,
+                                 const Eigen::Isometry3d& X_CT, const RenderOptions& o) {
+  camera_in.validate();
+  o.validate();
+  if (target.inner_cols < 2 || target.inner_rows < 2 || !(target.square_m > 0.0)) {
+    throw std::invalid_argument("chessboard target: needs >= 2 x 2 inner corners and square_m > 0");
+  }
+  const CameraModel cam = o.supersample > 1 ? camera_in.scaled(o.supersample) : camera_in;
+  thread_local RenderCache cache;
+  const std::vector<cv::Vec2f>& rays = cache.rays_for(cam);
+  const Eigen::Isometry3d X_TC = X_CT.inverse();
+  const Eigen::Matrix3d R_TC = X_TC.linear();
+  const Eigen::Vector3d o_T = X_TC.translation();
+  const double sq = target.square_m;
+  // Squares span [-sq, cols*sq] x [-sq, rows*sq]; white paper one square beyond that.
+  const double x_lo = -2 * sq, x_hi = (target.inner_cols + 1) * sq;
+  const double y_lo = -2 * sq, y_hi = (target.inner_rows + 1) * sq;
+  const float level = static_cast<float>((o.ambient + o.light_intensity) * kExposure);
+  const int W = cam.width_px, H = cam.height_px;
+  cv::Mat img(H, W, CV_32FC3);
+  cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& range) {
+    for (int v = range.start; v < range.end; ++v) {
+      cv::Vec3f* row = img.ptr<cv::Vec3f>(v);
+      for (int u = 0; u < W; ++u) {
+        const cv::Vec2f r = rays[static_cast<size_t>(v) * W + u];
+        const Eigen::Vector3d d = R_TC * Eigen::Vector3d(r[0], r[1], 1.0);
+        cv::Vec3f c = kPaperGrey;
+        if (std::abs(d.z()) > 1e-12) {
+          const double t = -o_T.z() / d.z();
+          if (t > 0) {
+            const double x = o_T.x() + t * d.x(), y = o_T.y() + t * d.y();
+            if (x >= x_lo && x <= x_hi && y >= y_lo && y <= y_hi) {
+              c = kTagWhite;
+              if (x >= -sq && x < target.inner_cols * sq && y >= -sq && y < target.inner_rows * sq) {
+                const int a = static_cast<int>(std::floor(x / sq)) + 1;
+                const int b = static_cast<int>(std::floor(y / sq)) + 1;
+                if ((a + b) % 2 == 0) c = kTagBlack;
+              }
+            }
+          }
+        }
+        row[u] = c * level;
+      }
+    }
+  });
+  return cache.finish(img, camera_in, o);
+}
+
+}  // namespace chessarm::vision

@@ -1,0 +1,475 @@
+#include "chessarm/vision/squares.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "chessarm/vision/board_pose.hpp"
+
+namespace chessarm::vision {
+namespace {
+
+using board::Square;
+
+constexpr int kRingPoints = 8;
+constexpr int kLayers = 3;
+constexpr int kPointsPerSquare = kLayers * (1 + 2 * kRingPoints);
+
+bool is_light(int index) { return ((index & 7) + (index >> 3)) % 2 == 1; }  // a1 is dark
+
+struct Geometry {
+  double column_height = 0, column_radius = 0, mask_height = 0, mask_radius = 0;
+};
+
+Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o) {
+  double h_min = 1e9, d_min = 1e9;
+  for (const auto& p : g.pieces) {
+    h_min = std::min(h_min, p.height_m);
+    d_min = std::min(d_min, p.base_diameter_m);
+  }
+  Geometry s;
+  s.column_height = o.column_height_m > 0 ? o.column_height_m : h_min / 3;
+  s.column_radius = o.column_radius_m > 0 ? o.column_radius_m : 0.3 * d_min;
+  // Occlusion mask of a found piece: the shortest piece (pawn) with a slim radius -- the
+  // region that is hidden whatever stands there.
+  s.mask_height = h_min;
+  s.mask_radius = 0.4 * d_min;
+  return s;
+}
+
+// Feature distance between a sample colour x and a prototype p (both BGR, normalised):
+// chromaticity difference (x / sum(x)) scaled to "grey levels", plus the brightness ratio
+// in log units. `shadow_ok`: being up to 2.5x darker than the prototype is free (a cast
+// shadow keeps chromaticity and lowers brightness -- an empty square in a piece's shadow).
+double distance(const cv::Vec3d& x, const cv::Vec3d& p, bool shadow_ok) {
+  const double sx = std::max(1.0, x[0] + x[1] + x[2]);
+  const double sp = std::max(1.0, p[0] + p[1] + p[2]);
+  double dc = 0;
+  for (int k = 0; k < 3; ++k) dc += std::pow(x[k] / sx - p[k] / sp, 2);
+  dc = std::sqrt(dc) * 1000.0;
+  double lr = std::log(sx / sp);
+  if (shadow_ok && lr < 0) lr = std::min(0.0, lr + std::log(2.5));
+  const double db = std::abs(lr) * 100.0;
+  return std::sqrt(dc * dc + db * db);
+}
+
+cv::Vec3d bilinear(const cv::Mat& img, double u, double v) {
+  const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
+  const double fx = u - x0, fy = v - y0;
+  const auto at = [&](int x, int y) {
+    const auto& p = img.at<cv::Vec3b>(y, x);
+    return cv::Vec3d(p[0], p[1], p[2]);
+  };
+  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+         fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+}
+
+bool inside(const cv::Mat& img, const cv::Point2d& p) {
+  return p.x >= 0 && p.y >= 0 && p.x < img.cols - 1 && p.y < img.rows - 1;
+}
+
+// Brightness gain of the light over the image, from the board border (never occupied): an
+// affine model a + b u + c v of the border's grey level, fitted with 3 rounds of MAD outlier
+// rejection (pieces leaning over the border, tags), returned as model / mean(model).
+struct Gain {
+  double a = 1, b = 0, c = 0, mean = 1;
+  double at(double u, double v) const {
+    return std::clamp((a + b * u + c * v) / mean, 0.2, 5.0);
+  }
+};
+
+Gain fit_gain(const cv::Mat& img, const CameraModel& camera, const Eigen::Isometry3d& X_CB,
+              const board::BoardGeometry& g) {
+  const double w = g.border_width_m, L = g.outer_size_m(), m = w / 2;
+  std::vector<cv::Point3d> pts;
+  const double step = 0.008;
+  auto near_tag = [&](double x, double y) {
+    for (const auto& t : g.tags) {
+      if (std::hypot(x - t.p_BM.x, y - t.p_BM.y) < 0.8 * t.size_m) return true;
+    }
+    return false;
+  };
+  for (double s = m; s <= L - m + 1e-9; s += step) {
+    for (const auto& p : {cv::Point2d(s, m), cv::Point2d(s, L - m), cv::Point2d(m, s),
+                          cv::Point2d(L - m, s)}) {
+      if (!near_tag(p.x, p.y)) pts.emplace_back(p.x, p.y, 0);
+    }
+  }
+  const auto px = project_B(pts, X_CB, camera);
+  std::vector<double> u, v, y;
+  for (const auto& p : px) {
+    if (!inside(img, p)) continue;
+    const cv::Vec3d c = bilinear(img, p.x, p.y);
+    u.push_back(p.x);
+    v.push_back(p.y);
+    y.push_back(c[0] + c[1] + c[2]);
+  }
+  Gain gain;
+  if (y.size() < 12) return gain;
+  std::vector<bool> use(y.size(), true);
+  for (int round = 0; round < 3; ++round) {
+    cv::Mat A(0, 3, CV_64F), rhs(0, 1, CV_64F);
+    for (size_t i = 0; i < y.size(); ++i) {
+      if (!use[i]) continue;
+      A.push_back(cv::Mat((cv::Mat_<double>(1, 3) << 1.0, u[i], v[i])));
+      rhs.push_back(y[i]);
+    }
+    if (A.rows < 6) break;
+    cv::Mat sol;
+    cv::solve(A, rhs, sol, cv::DECOMP_SVD);
+    gain.a = sol.at<double>(0);
+    gain.b = sol.at<double>(1);
+    gain.c = sol.at<double>(2);
+    std::vector<double> res;
+    for (size_t i = 0; i < y.size(); ++i) {
+      res.push_back(std::abs(y[i] - (gain.a + gain.b * u[i] + gain.c * v[i])));
+    }
+    std::vector<double> sorted = res;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                     sorted.end());
+    const double mad = sorted[sorted.size() / 2];
+    for (size_t i = 0; i < y.size(); ++i) use[i] = res[i] <= 3.0 * 1.4826 * mad + 6.0;
+  }
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < y.size(); ++i) {
+    sum += gain.a + gain.b * u[i] + gain.c * v[i];
+    ++n;
+  }
+  gain.mean = sum / n;
+  if (!(gain.mean > 1.0)) gain = Gain{};
+  return gain;
+}
+
+struct Samples {
+  std::array<cv::Vec3d, 64> colour{};
+  std::array<double, 64> visible{};
+  std::array<double, 64> depth{};
+};
+
+// The base column of every square, projected; points hidden behind an occupied nearer square
+// (mask polygons from `occupied`) are skipped. Squares are processed in `order`.
+class Sampler {
+ public:
+  Sampler(const cv::Mat& img, const CameraModel& camera, const Eigen::Isometry3d& X_CB,
+          const board::BoardGeometry& g, const Geometry& sg)
+      : img_(img), camera_(camera), X_CB_(X_CB), g_(g), sg_(sg) {
+    std::vector<cv::Point3d> pts;
+    pts.reserve(64 * kPointsPerSquare);
+    for (int i = 0; i < 64; ++i) {
+      const auto c = g.p_BS(Square(i));
+      for (int l = 0; l < kLayers; ++l) {
+        const double z = 0.001 + (sg.column_height - 0.001) * l / (kLayers - 1);
+        pts.emplace_back(c.x, c.y, z);
+        for (int k = 0; k < 2 * kRingPoints; ++k) {
+          const double r = k < kRingPoints ? sg.column_radius : sg.column_radius / 2;
+          const double a = 2 * M_PI * (k % kRingPoints) / kRingPoints + (k < kRingPoints ? 0 : 0.39);
+          pts.emplace_back(c.x + r * std::cos(a), c.y + r * std::sin(a), z);
+        }
+      }
+      const Eigen::Vector3d p_C = X_CB * Eigen::Vector3d(c.x, c.y, 0);
+      depth_[static_cast<size_t>(i)] = p_C.norm();
+    }
+    px_ = project_B(pts, X_CB, camera);
+  }
+
+  double depth(int i) const { return depth_[static_cast<size_t>(i)]; }
+
+  /// Marks square i occupied: its slim pawn-height silhouette hides what lies behind.
+  void add_mask(int i) {
+    const auto c = g_.p_BS(Square(i));
+    std::vector<cv::Point3d> ring;
+    for (int k = 0; k < 12; ++k) {
+      const double a = 2 * M_PI * k / 12;
+      for (double z : {0.0, sg_.mask_height}) {
+        ring.emplace_back(c.x + sg_.mask_radius * std::cos(a), c.y + sg_.mask_radius * std::sin(a), z);
+      }
+    }
+    const auto px = project_B(ring, X_CB_, camera_);
+    std::vector<cv::Point2f> pf(px.begin(), px.end()), hull;
+    cv::convexHull(pf, hull);
+    masks_.push_back({hull, depth(i)});
+  }
+
+  void sample(int i, const Gain& gain, Samples* out) const {
+    cv::Vec3d acc(0, 0, 0);
+    int n = 0;
+    const size_t base = static_cast<size_t>(i) * kPointsPerSquare;
+    for (size_t k = 0; k < kPointsPerSquare; ++k) {
+      const cv::Point2d& p = px_[base + k];
+      if (!inside(img_, p)) continue;
+      bool hidden = false;
+      for (const auto& m : masks_) {
+        if (m.depth < depth(i) &&
+            cv::pointPolygonTest(m.hull, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), false) >= 0) {
+          hidden = true;
+          break;
+        }
+      }
+      if (hidden) continue;
+      acc += bilinear(img_, p.x, p.y) / gain.at(p.x, p.y);
+      ++n;
+    }
+    out->visible[static_cast<size_t>(i)] = static_cast<double>(n) / kPointsPerSquare;
+    out->colour[static_cast<size_t>(i)] = n > 0 ? acc / n : cv::Vec3d(0, 0, 0);
+  }
+
+ private:
+  struct Mask {
+    std::vector<cv::Point2f> hull;
+    double depth;
+  };
+  const cv::Mat& img_;
+  const CameraModel& camera_;
+  const Eigen::Isometry3d& X_CB_;
+  const board::BoardGeometry& g_;
+  Geometry sg_;
+  std::vector<cv::Point2d> px_;
+  std::array<double, 64> depth_{};
+  std::vector<Mask> masks_;
+};
+
+// The dominant colour of one square class: the sample with the most others within `radius`.
+cv::Vec3d mode_colour(const std::vector<cv::Vec3d>& xs, double radius) {
+  size_t best = 0;
+  int best_n = -1;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    int n = 0;
+    for (const auto& y : xs) n += distance(xs[i], y, false) < radius ? 1 : 0;
+    if (n > best_n) best_n = n, best = i;
+  }
+  // Average the cluster for a less noisy prototype.
+  cv::Vec3d acc(0, 0, 0);
+  int n = 0;
+  for (const auto& y : xs) {
+    if (distance(xs[best], y, false) < radius) acc += y, ++n;
+  }
+  return n > 0 ? acc / n : xs[best];
+}
+
+struct Prototypes {
+  std::array<cv::Vec3d, 64> empty{};
+  cv::Vec3d white, black;
+};
+
+void check_image(const cv::Mat& image, const CameraModel& camera) {
+  if (image.empty() || image.type() != CV_8UC3) {
+    throw std::invalid_argument("observe_squares: image must be a non-empty 8-bit BGR image");
+  }
+  if (image.cols != camera.width_px || image.rows != camera.height_px) {
+    throw std::invalid_argument("observe_squares: image is " + std::to_string(image.cols) + "x" +
+                                std::to_string(image.rows) + " but the camera model is " +
+                                std::to_string(camera.width_px) + "x" +
+                                std::to_string(camera.height_px));
+  }
+}
+
+}  // namespace
+
+char to_char(SquareState s) {
+  switch (s) {
+    case SquareState::kEmpty: return '.';
+    case SquareState::kWhite: return 'w';
+    case SquareState::kBlack: return 'b';
+  }
+  return '?';
+}
+
+void SquareOptions::validate() const {
+  if (!(column_height_m >= 0 && column_height_m < 0.2)) {
+    throw std::invalid_argument("squares.column_height_m = " + std::to_string(column_height_m) +
+                                ": must be in [0, 0.2) (0 = automatic)");
+  }
+  if (!(column_radius_m >= 0 && column_radius_m < 0.1)) {
+    throw std::invalid_argument("squares.column_radius_m = " + std::to_string(column_radius_m) +
+                                ": must be in [0, 0.1) (0 = automatic)");
+  }
+  if (!(confidence_scale > 0)) {
+    throw std::invalid_argument("squares.confidence_scale = " + std::to_string(confidence_scale) +
+                                ": must be > 0");
+  }
+}
+
+std::string SquareObservations::to_string() const {
+  std::string out;
+  for (int rank = 7; rank >= 0; --rank) {
+    for (int file = 0; file < 8; ++file) out += to_char((*this)[Square::at(file, rank)].state);
+  }
+  return out;
+}
+
+std::string SquareObservations::diagram() const {
+  std::string out;
+  for (int rank = 7; rank >= 0; --rank) {
+    out += std::to_string(rank + 1);
+    for (int file = 0; file < 8; ++file) {
+      out += ' ';
+      out += to_char((*this)[Square::at(file, rank)].state);
+    }
+    out += '\n';
+  }
+  out += "  a b c d e f g h\n";
+  return out;
+}
+
+std::optional<SquareObservations> SquareObservations::parse(const std::string& text) {
+  if (text.size() != 64) return std::nullopt;
+  SquareObservations out;
+  for (int i = 0; i < 64; ++i) {
+    const int rank = 7 - i / 8, file = i % 8;
+    auto& o = out[Square::at(file, rank)];
+    switch (text[static_cast<size_t>(i)]) {
+      case '.': o.state = SquareState::kEmpty; break;
+      case 'w': o.state = SquareState::kWhite; break;
+      case 'b': o.state = SquareState::kBlack; break;
+      default: return std::nullopt;
+    }
+    o.confidence = 1.0;
+    o.visible_fraction = 1.0;
+  }
+  return out;
+}
+
+SquareObservations SquareObservations::from_position(const board::Position& position) {
+  SquareObservations out;
+  for (int i = 0; i < 64; ++i) {
+    const auto p = position.piece_on(Square(i));
+    auto& o = out.squares[static_cast<size_t>(i)];
+    o.state = !p ? SquareState::kEmpty
+                 : (p->color == board::Color::kWhite ? SquareState::kWhite : SquareState::kBlack);
+    o.confidence = 1.0;
+    o.visible_fraction = 1.0;
+  }
+  return out;
+}
+
+namespace {
+
+// Shared core: samples every square front to back and classifies against the prototypes
+// (`protos` null: derive them from the image).
+SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
+                            const Eigen::Isometry3d& X_CB, const board::BoardGeometry& geometry,
+                            const SquareReference* reference, const SquareOptions& options) {
+  options.validate();
+  check_image(image, camera);
+  const Geometry sg = sampling_geometry(geometry, options);
+  const Gain gain = fit_gain(image, camera, X_CB, geometry);
+  Sampler sampler(image, camera, X_CB, geometry, sg);
+
+  std::array<int, 64> order{};
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return sampler.depth(a) < sampler.depth(b); });
+
+  // First pass without masks: prototypes of the empty classes from the image.
+  Samples first;
+  for (int i = 0; i < 64; ++i) sampler.sample(i, gain, &first);
+  Prototypes protos;
+  std::vector<cv::Vec3d> light, dark;
+  for (int i = 0; i < 64; ++i) (is_light(i) ? light : dark).push_back(first.colour[static_cast<size_t>(i)]);
+  const cv::Vec3d light_mode = mode_colour(light, 25.0), dark_mode = mode_colour(dark, 25.0);
+  for (int i = 0; i < 64; ++i) {
+    const size_t k = static_cast<size_t>(i);
+    protos.empty[k] = (reference != nullptr && reference->known_empty[k])
+                          ? reference->empty_colour[k]
+                          : (is_light(i) ? light_mode : dark_mode);
+  }
+  // Piece prototypes: from the reference, else near-neutral ivory brighter than the light
+  // squares and near-neutral black much darker than the dark squares (the sim set; a real
+  // set needs a reference frame).
+  const double light_sum = light_mode[0] + light_mode[1] + light_mode[2];
+  const double dark_sum = dark_mode[0] + dark_mode[1] + dark_mode[2];
+  protos.white = (reference != nullptr && reference->white_colour)
+                     ? *reference->white_colour
+                     : cv::Vec3d(0.30, 0.335, 0.365) * (1.15 * light_sum);
+  protos.black = (reference != nullptr && reference->black_colour)
+                     ? *reference->black_colour
+                     : cv::Vec3d(1, 1, 1) * (0.25 * dark_sum / 3);
+
+  SquareObservations out;
+  Samples s;
+  for (int i : order) {
+    sampler.sample(i, gain, &s);
+    const size_t k = static_cast<size_t>(i);
+    const cv::Vec3d x = s.colour[k];
+    std::array<double, 3> d = {distance(x, protos.empty[k], true),
+                               distance(x, protos.white, false),
+                               distance(x, protos.black, false)};
+    std::array<int, 3> idx = {0, 1, 2};
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return d[a] < d[b]; });
+    auto& o = out.squares[k];
+    o.visible_fraction = s.visible[k];
+    o.state = static_cast<SquareState>(idx[0]);
+    const double margin = d[idx[1]] - d[idx[0]];
+    o.confidence = (1.0 - std::exp(-margin / options.confidence_scale)) *
+                   std::min(1.0, s.visible[k] / 0.3);
+    if (s.visible[k] == 0) o.confidence = 0;
+    if (o.state != SquareState::kEmpty) sampler.add_mask(i);
+  }
+  return out;
+}
+
+}  // namespace
+
+SquareObservations observe_squares(const cv::Mat& image, const CameraModel& camera,
+                                   const Eigen::Isometry3d& X_CB,
+                                   const board::BoardGeometry& geometry,
+                                   const SquareReference* reference,
+                                   const SquareOptions& options) {
+  return classify(image, camera, X_CB, geometry, reference, options);
+}
+
+SquareReference make_reference(const cv::Mat& image, const CameraModel& camera,
+                               const Eigen::Isometry3d& X_CB,
+                               const board::BoardGeometry& geometry,
+                               const board::Position& position, const SquareOptions& options) {
+  options.validate();
+  check_image(image, camera);
+  const Geometry sg = sampling_geometry(geometry, options);
+  const Gain gain = fit_gain(image, camera, X_CB, geometry);
+  Sampler sampler(image, camera, X_CB, geometry, sg);
+  std::array<int, 64> order{};
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return sampler.depth(a) < sampler.depth(b); });
+  SquareReference ref;
+  Samples s;
+  cv::Vec3d white(0, 0, 0), black(0, 0, 0);
+  int nw = 0, nb = 0;
+  for (int i : order) {
+    sampler.sample(i, gain, &s);
+    const size_t k = static_cast<size_t>(i);
+    const auto piece = position.piece_on(Square(i));
+    if (!piece) {
+      if (s.visible[k] > 0.3) {
+        ref.known_empty[k] = true;
+        ref.empty_colour[k] = s.colour[k];
+      }
+      continue;
+    }
+    sampler.add_mask(i);
+    if (s.visible[k] < 0.3) continue;
+    if (piece->color == board::Color::kWhite) {
+      white += s.colour[k], ++nw;
+    } else {
+      black += s.colour[k], ++nb;
+    }
+  }
+  if (nw > 0) ref.white_colour = white / nw;
+  if (nb > 0) ref.black_colour = black / nb;
+  return ref;
+}
+
+cv::Mat rectified_board(const cv::Mat& image, const CameraModel& camera,
+                        const Eigen::Isometry3d& X_CB, const board::BoardGeometry& geometry,
+                        int px_per_square) {
+  const double L = geometry.outer_size_m();
+  return rectify_plane(image, camera, X_CB, 0, 0, L, L, 0, px_per_square / geometry.square_size_m);
+}
+
+}  // namespace chessarm::vision

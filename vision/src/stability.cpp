@@ -1,0 +1,130 @@
+#include "chessarm/vision/stability.hpp"
+
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+#include "chessarm/vision/board_pose.hpp"
+
+namespace chessarm::vision {
+
+double board_motion(const cv::Mat& previous, const cv::Mat& current, const CameraModel& camera,
+                    const Eigen::Isometry3d& X_CB, const board::BoardGeometry& geometry,
+                    int threshold) {
+  if (previous.size() != current.size() || previous.type() != current.type()) {
+    throw std::invalid_argument("board_motion: frames differ in size or type");
+  }
+  const double L = geometry.outer_size_m();
+  std::vector<cv::Point3d> outline;
+  const int n = 16;  // points per side: follows lens distortion along the edges
+  for (int i = 0; i < n; ++i) outline.emplace_back(L * i / n, 0, 0);
+  for (int i = 0; i < n; ++i) outline.emplace_back(L, L * i / n, 0);
+  for (int i = 0; i < n; ++i) outline.emplace_back(L - L * i / n, L, 0);
+  for (int i = 0; i < n; ++i) outline.emplace_back(0, L - L * i / n, 0);
+  const auto px = project_B(outline, X_CB, camera);
+  std::vector<cv::Point> poly;
+  for (const auto& p : px) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+  cv::Mat mask = cv::Mat::zeros(current.size(), CV_8U);
+  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, 255);
+  cv::Mat a, b;
+  if (current.channels() == 3) {
+    cv::cvtColor(previous, a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(current, b, cv::COLOR_BGR2GRAY);
+  } else {
+    a = previous;
+    b = current;
+  }
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  const int area = cv::countNonZero(mask);
+  if (area == 0) return 0.0;
+  cv::Mat moving = (diff > threshold) & mask;
+  return static_cast<double>(cv::countNonZero(moving)) / area;
+}
+
+void StabilityOptions::validate() const {
+  if (window < 2) {
+    throw std::invalid_argument("stability.window = " + std::to_string(window) +
+                                ": must be >= 2");
+  }
+  if (!(max_motion >= 0 && max_motion <= 1)) {
+    throw std::invalid_argument("stability.max_motion = " + std::to_string(max_motion) +
+                                ": must be in [0, 1]");
+  }
+  if (!(min_confidence >= 0 && min_confidence <= 1)) {
+    throw std::invalid_argument("stability.min_confidence = " + std::to_string(min_confidence) +
+                                ": must be in [0, 1]");
+  }
+}
+
+StabilityFilter::StabilityFilter(StabilityOptions options) : options_(options) {
+  options_.validate();
+}
+
+void StabilityFilter::reset() {
+  frames_.clear();
+  motion_.clear();
+  state_ = StabilityState::kSettling;
+  reason_ = "no frames yet";
+}
+
+StabilityState StabilityFilter::push(const SquareObservations& obs, double motion) {
+  frames_.push_back(obs);
+  motion_.push_back(motion);
+  const auto window = static_cast<size_t>(options_.window);
+  while (frames_.size() > window) {
+    frames_.pop_front();
+    motion_.pop_front();
+  }
+  for (double m : motion_) {
+    if (m > options_.max_motion) {
+      state_ = StabilityState::kMotion;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "motion in %.1f %% of the board area (limit %.1f %%)",
+                    100 * m, 100 * options_.max_motion);
+      reason_ = buf;
+      return state_;
+    }
+  }
+  if (frames_.size() < window) {
+    state_ = StabilityState::kSettling;
+    reason_ = std::to_string(frames_.size()) + " of " + std::to_string(window) +
+              " frames so far";
+    return state_;
+  }
+  const std::string first = frames_.front().to_string();
+  for (const auto& f : frames_) {
+    if (f.to_string() != first) {
+      state_ = StabilityState::kSettling;
+      reason_ = "the last " + std::to_string(window) + " frames disagree";
+      return state_;
+    }
+  }
+  for (int i = 0; i < 64; ++i) {
+    for (const auto& f : frames_) {
+      if (f.squares[static_cast<size_t>(i)].confidence < options_.min_confidence) {
+        state_ = StabilityState::kUnreadable;
+        reason_ = "square " + board::Square(i).to_string() + " unreadable (confidence " +
+                  std::to_string(f.squares[static_cast<size_t>(i)].confidence).substr(0, 4) + ")";
+        return state_;
+      }
+    }
+  }
+  state_ = StabilityState::kStable;
+  reason_.clear();
+  return state_;
+}
+
+std::optional<SquareObservations> StabilityFilter::stable() const {
+  if (state_ != StabilityState::kStable) return std::nullopt;
+  // Conservative: the least confident reading of each square over the window.
+  SquareObservations out = frames_.back();
+  for (const auto& f : frames_) {
+    for (size_t i = 0; i < 64; ++i) {
+      if (f.squares[i].confidence < out.squares[i].confidence) out.squares[i] = f.squares[i];
+    }
+  }
+  return out;
+}
+
+}  // namespace chessarm::vision
