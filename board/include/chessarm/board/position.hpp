@@ -68,6 +68,8 @@ struct PositionAccess;
 /// the en passant square is consistent. Every position reachable by play() keeps them.
 class Position {
  public:
+  /// The standard starting position (same as start()).
+  Position();
   /// The standard starting position.
   static Position start();
 
@@ -125,6 +127,8 @@ class Position {
  private:
   friend struct detail::PositionAccess;
   static constexpr uint8_t kNoPiece = 12;
+  struct EmptyTag {};
+  explicit Position(EmptyTag);
 
   std::array<uint64_t, 6> by_type_{};
   std::array<uint64_t, 2> by_color_{};

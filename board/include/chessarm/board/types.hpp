@@ -45,7 +45,9 @@ struct Piece {
 /// A square of the board, a1 = 0 ... h8 = 63 (see the diagram at the top of this file).
 class Square {
  public:
-  /// @pre 0 <= index < 64 (asserted by the checked factory `from_index`, not here).
+  /// a1.
+  constexpr Square() = default;
+  /// @pre 0 <= index < 64 (not checked; use parse() for untrusted text).
   constexpr explicit Square(int index) : index_(static_cast<uint8_t>(index)) {}
   /// file 0 = a ... 7 = h, rank 0 = rank 1 ... 7 = rank 8. @pre both in [0, 8).
   static constexpr Square at(int file, int rank) { return Square(rank * 8 + file); }
@@ -64,7 +66,7 @@ class Square {
   friend constexpr auto operator<=>(Square, Square) = default;
 
  private:
-  uint8_t index_;
+  uint8_t index_ = 0;
 };
 
 /// A move from one square to another. Castling is the king's move (e1g1, e1c1, e8g8, e8c8);
