@@ -7,6 +7,9 @@ namespace chessarm::app {
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"version", "print the chessarm version", run_version},
+      {"perft", "count legal move tree nodes (move generator check and speed)", run_perft},
+      {"pgn", "parse PGN files and re-emit them in export format (--check: report only)",
+       run_pgn},
   };
   return table;
 }

@@ -20,6 +20,8 @@ struct Command {
 const std::vector<Command>& commands();
 
 int run_version(const Args& args);
+int run_perft(const Args& args);
+int run_pgn(const Args& args);
 // (one declaration per subcommand; keep in the order of commands.cpp)
 
 }  // namespace chessarm::app

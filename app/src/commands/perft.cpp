@@ -1,0 +1,84 @@
+// chessarm perft DEPTH [--fen FEN] [--divide] [--json]: legal move tree node counts.
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "chessarm/board/notation.hpp"
+#include "chessarm/board/perft.hpp"
+#include "chessarm/board/position.hpp"
+#include "cli/args.hpp"
+#include "commands/commands.hpp"
+
+namespace chessarm::app {
+
+int run_perft(const Args& args) {
+  cli::ArgParser p("perft",
+                   "count the leaf nodes of the legal move tree to DEPTH plies (bulk counting)");
+  p.positional("DEPTH", "plies, 0..12")
+      .list("fen", "FEN", "start position (default: the initial position); quote it or give "
+                          "its six fields as separate words")
+      .flag("divide", "one line 'move: count' per root move (UCI), then the total")
+      .flag("json", "print {\"fen\", \"depth\", \"nodes\", \"seconds\", \"divide\"} as JSON");
+  p.parse(args);
+
+  const std::string depth_text = *p.get("DEPTH");
+  int depth = -1;
+  try {
+    size_t used = 0;
+    depth = std::stoi(depth_text, &used);
+    if (used != depth_text.size()) depth = -1;
+  } catch (const std::exception&) {
+    depth = -1;
+  }
+  if (depth < 0 || depth > 12) {
+    std::fprintf(stderr, "error: perft: DEPTH '%s' must be an integer in 0..12\n",
+                 depth_text.c_str());
+    return 2;
+  }
+  board::Position pos = board::Position::start();
+  if (p.has("fen")) {
+    std::string fen;
+    for (const auto& w : p.get_all("fen")) fen += (fen.empty() ? "" : " ") + w;
+    auto parsed = board::Position::from_fen(fen);
+    if (!parsed) {
+      std::fprintf(stderr, "error: %s\n", parsed.error().message.c_str());
+      return 2;
+    }
+    pos = *parsed;
+  }
+  const bool divide = p.has("divide") && depth >= 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::pair<board::Move, uint64_t>> rows;
+  uint64_t total = 0;
+  if (divide) {
+    rows = board::perft_divide(pos, depth);
+    for (const auto& r : rows) total += r.second;
+  } else {
+    total = board::perft(pos, depth);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (p.has("json")) {
+    nlohmann::json j;
+    j["fen"] = pos.to_fen();
+    j["depth"] = depth;
+    j["nodes"] = total;
+    j["seconds"] = seconds;
+    if (divide) {
+      nlohmann::json d = nlohmann::json::object();
+      for (const auto& [m, n] : rows) d[board::to_uci(m)] = n;
+      j["divide"] = d;
+    }
+    std::printf("%s\n", j.dump().c_str());
+    return 0;
+  }
+  for (const auto& [m, n] : rows) {
+    std::printf("%s: %llu\n", board::to_uci(m).c_str(), static_cast<unsigned long long>(n));
+  }
+  std::printf("%llu\n", static_cast<unsigned long long>(total));
+  return 0;
+}
+
+}  // namespace chessarm::app
