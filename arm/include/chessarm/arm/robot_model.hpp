@@ -137,6 +137,11 @@ class RobotModel {
   const Matrix6Xd& screw_axes_link() const { return A_; }
   /// Home poses M_i = X_RL_i(0), i = 0..n-1 for links 1..n.
   const std::vector<Eigen::Isometry3d>& link_home_poses() const { return M_links_; }
+  /// Constant parent-to-child offsets T_i = M_{i-1}^-1 M_i (T_1 = M_1), so that
+  /// X_RL_i(q) = X_RL_{i-1}(q) T_i exp([A_i] q_i).
+  const std::vector<Eigen::Isometry3d>& link_parent_offsets() const { return T_parent_; }
+  /// Flange in the last link frame, M_n^-1 M (constant).
+  const Eigen::Isometry3d& flange_in_last_link() const { return T_flange_; }
   /// Flange home pose M = X_RE(0).
   const Eigen::Isometry3d& flange_home_pose() const { return M_; }
   /// Tool frame G in the flange frame E (the TCP), identity unless set.
@@ -171,6 +176,8 @@ class RobotModel {
   std::vector<JointType> types_;
   Matrix6Xd S_, B_, A_;
   std::vector<Eigen::Isometry3d> M_links_;
+  std::vector<Eigen::Isometry3d> T_parent_;
+  Eigen::Isometry3d T_flange_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d M_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_EG_ = Eigen::Isometry3d::Identity();
   std::vector<LinkInertia> inertias_;
@@ -190,6 +197,12 @@ OpwParameters ar4_opw(Ar4Variant variant);
 /// Default AR4 servo-gripper TCP in the flange frame: 64.2 mm along +z_E, the fingertip centre
 /// of Annin's SG1 gripper (research/ar4.md §4). Jaws travel along +-y_E.
 Eigen::Isometry3d ar4_default_tool();
+/// The base frame of the ROS URDF (ycheng517/ar4_ros_driver `base_link`) in our AR4 base R:
+/// a +90 deg yaw about z (research/ar4.md §1.2; docs/arm_kinematics.md).
+Eigen::Isometry3d ar4_ros_base_in_annin_base();
+/// The ROS URDF link frames link_1..link_6 at q = 0 expressed in our base R (7 mm joint_3 offset
+/// removed, literals read as exact pi/2, pi). Used to map the URDF's inertials and in tests.
+std::vector<Eigen::Isometry3d> ar4_ros_link_frames_at_zero(Ar4Variant variant);
 /// Parses "ar4-mk1" | "ar4-mk2" | "ar4-mk3". @throws std::invalid_argument listing the choices.
 Ar4Variant parse_ar4_variant(const std::string& text);
 
