@@ -3,6 +3,11 @@
 chessarm_add_module(planner
   SOURCES
     src/timing.cpp
-  PUBLIC_DEPS chessarm::arm
+    src/scene.cpp
+    src/motion.cpp
+    src/transit.cpp
+    src/world.cpp
+    src/planner.cpp
+  PUBLIC_DEPS chessarm::arm chessarm::board
   PRIVATE_DEPS chessarm_ompl fcl
 )

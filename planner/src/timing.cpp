@@ -97,6 +97,57 @@ std::vector<Eigen::VectorXd> blend_corners(const std::vector<Eigen::VectorXd>& p
   return out;
 }
 
+std::vector<Eigen::VectorXd> blend_junctions(const std::vector<Eigen::VectorXd>& path,
+                                             const std::vector<std::size_t>& junctions,
+                                             double radius_rad) {
+  if (path.size() < 3 || radius_rad <= 0.0 || junctions.empty()) return path;
+  std::vector<double> cum(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    cum[i] = cum[i - 1] + (path[i] - path[i - 1]).norm();
+  }
+  // Point at arc length s (clamped) and the index of the segment it lies on.
+  auto at = [&](double s, std::size_t& seg) {
+    s = std::clamp(s, 0.0, cum.back());
+    seg = 0;
+    while (seg + 2 < path.size() && cum[seg + 1] < s) ++seg;
+    const double l = cum[seg + 1] - cum[seg];
+    const double u = l > 0.0 ? (s - cum[seg]) / l : 0.0;
+    return Eigen::VectorXd(path[seg] + u * (path[seg + 1] - path[seg]));
+  };
+  std::vector<std::size_t> js;
+  for (std::size_t j : junctions) {
+    if (j > 0 && j + 1 < path.size()) js.push_back(j);
+  }
+  std::sort(js.begin(), js.end());
+  js.erase(std::unique(js.begin(), js.end()), js.end());
+  std::vector<Eigen::VectorXd> out;
+  std::size_t next = 0;  // next path index to copy
+  double prev_end = 0.0;  // arc length where the previous blend ended
+  for (std::size_t k = 0; k < js.size(); ++k) {
+    const std::size_t j = js[k];
+    const double s = cum[j];
+    const double s_next = k + 1 < js.size() ? cum[js[k + 1]] : cum.back();
+    const double r = std::min({radius_rad, 0.45 * (s - prev_end), 0.45 * (s_next - s)});
+    if (r <= 1e-9) continue;
+    std::size_t seg_a = 0, seg_b = 0;
+    const Eigen::VectorXd a = at(s - r, seg_a);
+    const Eigen::VectorXd b = at(s + r, seg_b);
+    for (; next <= seg_a; ++next) out.push_back(path[next]);
+    const Eigen::VectorXd& c = path[j];
+    const double angle = std::acos(std::clamp(
+        (c - a).normalized().dot((b - c).normalized()), -1.0, 1.0));
+    const int m = std::max(4, static_cast<int>(std::ceil(angle / 0.05)));
+    for (int i = 0; i <= m; ++i) {
+      const double u = static_cast<double>(i) / m;
+      out.push_back((1 - u) * (1 - u) * a + 2 * u * (1 - u) * c + u * u * b);
+    }
+    next = seg_b + 1;
+    prev_end = s + r;
+  }
+  for (; next < path.size(); ++next) out.push_back(path[next]);
+  return out;
+}
+
 Expected<arm::JointTrajectory, TimingError> time_parameterize(
     const std::vector<Eigen::VectorXd>& path_in, const arm::JointLimits& limits,
     const TimingOptions& options) {

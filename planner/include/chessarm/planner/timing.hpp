@@ -61,6 +61,15 @@ double trapezoid_duration(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
 std::vector<Eigen::VectorXd> blend_corners(const std::vector<Eigen::VectorXd>& path,
                                            double radius_rad, double min_angle_rad);
 
+/// Rounds the corners at the given waypoint indices of a (possibly dense) joint polyline: the
+/// points within joint-space arc length `radius_rad` before and after waypoint k are replaced
+/// by a quadratic Bezier from the point at arc length -r to the one at +r with control point
+/// path[k] (r shrinks so neighbouring blends do not overlap). Used where a Cartesian lift meets
+/// a transit: the arm turns without stopping.
+std::vector<Eigen::VectorXd> blend_junctions(const std::vector<Eigen::VectorXd>& path,
+                                             const std::vector<std::size_t>& junctions,
+                                             double radius_rad);
+
 /// Time-optimal rest-to-rest trajectory along `path` (joint polyline, >= 1 waypoint) under
 /// `limits` (velocity and acceleration; positions are not checked here). The result starts
 /// and ends at rest at the first / last waypoint and passes within the blending radius of the

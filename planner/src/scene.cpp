@@ -1,0 +1,426 @@
+#include "chessarm/planner/scene.hpp"
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <set>
+#include <stdexcept>
+
+#include "chessarm/arm/kinematics.hpp"
+
+namespace chessarm::planner {
+namespace {
+
+std::shared_ptr<fcl::CollisionGeometryd> make_geometry(const Shape& s) {
+  switch (s.kind) {
+    case Shape::Kind::kBox:
+      return std::make_shared<fcl::Boxd>(s.dims.x(), s.dims.y(), s.dims.z());
+    case Shape::Kind::kCapsule:
+      return std::make_shared<fcl::Capsuled>(s.dims.x(), s.dims.y());
+    case Shape::Kind::kCylinder:
+      return std::make_shared<fcl::Cylinderd>(s.dims.x(), s.dims.y());
+    case Shape::Kind::kSphere:
+      return std::make_shared<fcl::Sphered>(s.dims.x());
+  }
+  CHESSARM_ASSERT_MSG(false, "unknown shape kind");
+  return nullptr;
+}
+
+// Radius of a sphere around the shape's origin that contains it [m].
+double bounding_radius(const Shape& s) {
+  switch (s.kind) {
+    case Shape::Kind::kBox:
+      return 0.5 * s.dims.norm();
+    case Shape::Kind::kCapsule:
+      return s.dims.x() + 0.5 * s.dims.y();
+    case Shape::Kind::kCylinder:
+      return std::hypot(s.dims.x(), 0.5 * s.dims.y());
+    case Shape::Kind::kSphere:
+      return s.dims.x();
+  }
+  return 0.0;
+}
+
+double aabb_distance(const fcl::AABBd& a, const fcl::AABBd& b) {
+  const Eigen::Vector3d gap =
+      (a.min_ - b.max_).cwiseMax(b.min_ - a.max_).cwiseMax(Eigen::Vector3d::Zero());
+  return gap.norm();
+}
+
+bool collide_pair(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  if (!a.getAABB().overlap(b.getAABB())) return false;
+  fcl::CollisionRequestd req;
+  fcl::CollisionResultd res;
+  fcl::collide(&a, &b, req, res);
+  return res.isCollision();
+}
+
+double distance_pair(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  fcl::DistanceRequestd req;
+  req.enable_signed_distance = true;
+  fcl::DistanceResultd res;
+  return fcl::distance(&a, &b, req, res);
+}
+
+}  // namespace
+
+std::pair<Shape, Eigen::Isometry3d> capsule_between(const Eigen::Vector3d& a,
+                                                    const Eigen::Vector3d& b, double radius) {
+  const Eigen::Vector3d d = b - a;
+  const double len = d.norm();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = 0.5 * (a + b);
+  if (len > 1e-12) {
+    // Rotation taking z to d/len (axis-angle; avoids Quaternion::FromTwoVectors, which pulls
+    // in JacobiSVD: research/planning.md §3.3).
+    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d u = d / len;
+    const Eigen::Vector3d axis = z.cross(u);
+    const double s = axis.norm();
+    const double angle = std::atan2(s, z.dot(u));
+    if (s > 1e-12) {
+      X.linear() = Eigen::AngleAxisd(angle, axis / s).toRotationMatrix();
+    } else if (z.dot(u) < 0) {
+      X.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    }
+  }
+  return {Shape::capsule(radius, len), X};
+}
+
+void GripperGeometry::validate() const {
+  auto positive = [](const char* field, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("planner.gripper.") + field + " = " +
+                                  std::to_string(v) + ": must be > 0 and finite");
+    }
+  };
+  positive("body_x_m", body_x_m);
+  positive("body_y_m", body_y_m);
+  positive("body_z_m", body_z_m);
+  positive("finger_length_m", finger_length_m);
+  positive("finger_width_m", finger_width_m);
+  positive("finger_thickness_m", finger_thickness_m);
+  positive("max_opening_m", max_opening_m);
+  if (max_opening_m + 2 * finger_thickness_m > body_y_m + 0.02) {
+    throw std::invalid_argument("planner.gripper.max_opening_m = " +
+                                std::to_string(max_opening_m) +
+                                ": open fingers must stay within 10 mm of the palm's y extent");
+  }
+}
+
+std::vector<RobotBody> ar4_collision_bodies(const arm::RobotModel& model,
+                                            const GripperGeometry& g) {
+  CHESSARM_ASSERT_MSG(model.dof() == 6, "ar4_collision_bodies needs a 6-joint model");
+  g.validate();
+  const auto& M = model.link_home_poses();
+  // Key points of the AR4 at q = 0 in R (Annin's DH, research/ar4.md §1.1): J2 axis at
+  // (64.2, 0, 169.77) mm, J3 axis 305 mm above it, wrist centre 222.63 mm forward of J3,
+  // flange further along x. Taken from the model itself so MK1/MK2/MK3 all fit.
+  const Eigen::Vector3d p_flange = model.flange_home_pose().translation();
+  const Eigen::Vector3d x_tool = model.flange_home_pose().linear().col(2);  // tool axis at q=0
+  // Flange distance from the wrist centre: OPW c4 (MK3 41 mm, MK1/2 36.25 mm).
+  const double d6 = model.opw() ? model.opw()->c4 : 0.041;
+  const Eigen::Vector3d p_wrist = p_flange - d6 * x_tool;
+  const Eigen::Vector3d p_j2(0.0642, 0.0, 0.16977);
+  const Eigen::Vector3d p_j3(0.0642, 0.0, p_wrist.z());
+  std::vector<RobotBody> bodies;
+  auto add_link = [&](const std::string& name, int link, const Eigen::Vector3d& a,
+                      const Eigen::Vector3d& b, double r) {
+    auto [shape, X_RS] = capsule_between(a, b, r);
+    RobotBody body;
+    body.name = name;
+    body.frame = BodyFrame::kLink;
+    body.link = link;
+    body.group = link + 1;
+    body.shape = shape;
+    body.X_FS = M[link].inverse() * X_RS;
+    bodies.push_back(body);
+  };
+  {
+    RobotBody base;
+    base.name = "base";
+    base.frame = BodyFrame::kBase;
+    base.group = 0;
+    base.shape = Shape::cylinder(0.075, 0.10);  // 10 mm above the table it stands on
+    base.X_FS.translation() = Eigen::Vector3d(0, 0, 0.06);
+    bodies.push_back(base);
+  }
+  add_link("J1 turret", 0, Eigen::Vector3d(0, 0, 0.12), p_j2, 0.055);
+  add_link("upper arm", 1, p_j2, p_j3, 0.04);
+  const Eigen::Vector3d forearm_dir = (p_wrist - p_j3).normalized();
+  add_link("elbow", 2, p_j3, p_j3 + 0.07 * forearm_dir, 0.04);
+  add_link("forearm", 3, p_j3 + 0.07 * forearm_dir, p_wrist - 0.03 * forearm_dir, 0.032);
+  add_link("wrist", 4, p_wrist - 0.005 * forearm_dir, p_wrist + 0.005 * forearm_dir, 0.03);
+  add_link("flange", 5, p_wrist + 0.02 * x_tool, p_flange, 0.03);
+
+  // Gripper in the tool frame G: TCP at the fingertips, z_G along the tool axis.
+  const int gripper_group = model.dof();
+  RobotBody palm;
+  palm.name = "gripper palm";
+  palm.frame = BodyFrame::kTool;
+  palm.group = gripper_group;
+  palm.shape = Shape::box(g.body_x_m, g.body_y_m, g.body_z_m);
+  palm.X_FS.translation() = Eigen::Vector3d(0, 0, -g.finger_length_m - 0.5 * g.body_z_m);
+  bodies.push_back(palm);
+  for (int side : {+1, -1}) {
+    RobotBody f;
+    f.name = side > 0 ? "left finger" : "right finger";
+    f.frame = BodyFrame::kTool;
+    f.group = gripper_group;
+    f.shape = Shape::box(g.finger_width_m, g.finger_thickness_m, g.finger_length_m);
+    f.X_FS.translation() = Eigen::Vector3d(0, 0, -0.5 * g.finger_length_m);
+    f.finger_side = side;
+    bodies.push_back(f);
+  }
+  return bodies;
+}
+
+struct CollisionScene::Impl {
+  struct Body {
+    RobotBody spec;
+    std::shared_ptr<fcl::CollisionGeometryd> geometry;
+    std::unique_ptr<fcl::CollisionObjectd> object;
+    double radius = 0.0;
+  };
+  struct Object {
+    WorldObject spec;
+    std::unique_ptr<fcl::CollisionObjectd> object;
+  };
+
+  arm::RobotModel model;
+  std::vector<Body> bodies;  // robot; the held piece, when attached, is the last entry
+  bool holding = false;
+  std::map<int, Object> objects;
+  int next_id = 0;
+  double opening = 0.02;
+  std::set<int> allowed;  // world ids the gripper group may touch
+  std::set<std::pair<int, int>> disabled;
+  long long checks = 0;
+  std::vector<Eigen::Isometry3d> X_RL;
+  Eigen::Isometry3d X_RG = Eigen::Isometry3d::Identity();
+
+  explicit Impl(const arm::RobotModel& m) : model(m) {}
+
+  Body make_body(RobotBody spec) {
+    Body b;
+    b.geometry = make_geometry(spec.shape);
+    b.object = std::make_unique<fcl::CollisionObjectd>(b.geometry);
+    b.radius = bounding_radius(spec.shape);
+    b.spec = std::move(spec);
+    return b;
+  }
+
+  Eigen::Isometry3d body_pose(const Body& b) const {
+    Eigen::Isometry3d X_FS = b.spec.X_FS;
+    if (b.spec.finger_side != 0) {
+      X_FS.translation().y() +=
+          b.spec.finger_side * (0.5 * opening + 0.5 * b.spec.shape.dims.y());
+    }
+    switch (b.spec.frame) {
+      case BodyFrame::kBase:
+        return X_FS;
+      case BodyFrame::kLink:
+        return X_RL[b.spec.link] * X_FS;
+      case BodyFrame::kTool:
+        return X_RG * X_FS;
+    }
+    return X_FS;
+  }
+
+  void update(const Eigen::VectorXd& q) {
+    CHESSARM_ASSERT(q.size() == model.dof());
+    X_RL = arm::link_poses(model, q);
+    X_RG = X_RL.back() * (model.link_home_poses().back().inverse() * model.flange_home_pose()) *
+           model.X_EG();
+    for (Body& b : bodies) {
+      b.object->setTransform(body_pose(b));
+      b.object->computeAABB();
+    }
+  }
+
+  bool is_gripper(const Body& b) const { return b.spec.group == model.dof(); }
+  bool is_held(std::size_t i) const { return holding && i + 1 == bodies.size(); }
+
+  bool world_pair_allowed(std::size_t i, const Object& o, int id) const {
+    const Body& b = bodies[i];
+    if (is_held(i)) return o.spec.support;
+    if (is_gripper(b) && allowed.count(id) != 0) return true;
+    return false;
+  }
+
+  bool self_pair_checked(std::size_t i, std::size_t j) const {
+    if (is_held(i) || is_held(j)) {
+      const std::size_t other = is_held(i) ? j : i;
+      // The held piece touches the fingers and palm by design; links near the wrist cannot
+      // reach it, the rest is checked.
+      return !is_gripper(bodies[other]) && bodies[other].spec.group < model.dof() - 1;
+    }
+    if (std::abs(bodies[i].spec.group - bodies[j].spec.group) <= 1) return false;
+    return disabled.count({std::min(i, j), std::max(i, j)}) == 0;
+  }
+};
+
+CollisionScene::CollisionScene(const arm::RobotModel& model, std::vector<RobotBody> bodies)
+    : impl_(std::make_unique<Impl>(model)) {
+  for (RobotBody& b : bodies) impl_->bodies.push_back(impl_->make_body(std::move(b)));
+  disable_pairs_colliding_at(Eigen::VectorXd::Zero(model.dof()));
+}
+
+CollisionScene::~CollisionScene() = default;
+CollisionScene::CollisionScene(CollisionScene&&) noexcept = default;
+CollisionScene& CollisionScene::operator=(CollisionScene&&) noexcept = default;
+
+int CollisionScene::add_object(WorldObject object) {
+  Impl::Object o;
+  auto geometry = make_geometry(object.shape);
+  o.object = std::make_unique<fcl::CollisionObjectd>(geometry, object.X_RS);
+  o.object->computeAABB();
+  o.spec = std::move(object);
+  const int id = impl_->next_id++;
+  impl_->objects.emplace(id, std::move(o));
+  return id;
+}
+
+void CollisionScene::remove_object(int id) { impl_->objects.erase(id); }
+
+const WorldObject& CollisionScene::object(int id) const {
+  auto it = impl_->objects.find(id);
+  CHESSARM_ASSERT_MSG(it != impl_->objects.end(), "unknown world object id");
+  return it->second.spec;
+}
+
+std::vector<int> CollisionScene::object_ids() const {
+  std::vector<int> ids;
+  for (const auto& [id, o] : impl_->objects) ids.push_back(id);
+  return ids;
+}
+
+void CollisionScene::set_finger_opening(double opening_m) { impl_->opening = opening_m; }
+double CollisionScene::finger_opening() const { return impl_->opening; }
+
+void CollisionScene::attach(const std::string& name, double radius_m, double z_top_G,
+                            double z_bottom_G) {
+  detach();
+  RobotBody held;
+  held.name = name;
+  held.frame = BodyFrame::kTool;
+  held.group = impl_->model.dof() + 1;
+  held.shape = Shape::cylinder(radius_m, z_bottom_G - z_top_G);
+  held.X_FS.translation() = Eigen::Vector3d(0, 0, 0.5 * (z_top_G + z_bottom_G));
+  impl_->bodies.push_back(impl_->make_body(std::move(held)));
+  impl_->holding = true;
+}
+
+void CollisionScene::detach() {
+  if (impl_->holding) {
+    impl_->bodies.pop_back();
+    impl_->holding = false;
+  }
+}
+
+bool CollisionScene::holding() const { return impl_->holding; }
+
+void CollisionScene::allow_gripper_contact(int id) { impl_->allowed.insert(id); }
+void CollisionScene::clear_allowed() { impl_->allowed.clear(); }
+
+void CollisionScene::disable_pairs_colliding_at(const Eigen::VectorXd& q) {
+  impl_->update(q);
+  auto& b = impl_->bodies;
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    for (std::size_t j = i + 1; j < b.size(); ++j) {
+      if (impl_->is_held(i) || impl_->is_held(j)) continue;
+      if (collide_pair(*b[i].object, *b[j].object)) impl_->disabled.insert({i, j});
+    }
+  }
+}
+
+bool CollisionScene::in_collision(const Eigen::VectorXd& q, Contact* first) {
+  Impl& s = *impl_;
+  ++s.checks;
+  s.update(q);
+  for (std::size_t i = 0; i < s.bodies.size(); ++i) {
+    const fcl::CollisionObjectd& bi = *s.bodies[i].object;
+    for (const auto& [id, o] : s.objects) {
+      if (s.world_pair_allowed(i, o, id)) continue;
+      if (collide_pair(bi, *o.object)) {
+        if (first) *first = {s.bodies[i].spec.name, o.spec.name, 0.0};
+        return true;
+      }
+    }
+    for (std::size_t j = i + 1; j < s.bodies.size(); ++j) {
+      if (!s.self_pair_checked(i, j)) continue;
+      if (collide_pair(bi, *s.bodies[j].object)) {
+        if (first) *first = {s.bodies[i].spec.name, s.bodies[j].spec.name, 0.0};
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+double CollisionScene::clearance(const Eigen::VectorXd& q, Contact* closest) {
+  Impl& s = *impl_;
+  ++s.checks;
+  s.update(q);
+  double best = std::numeric_limits<double>::infinity();
+  Contact pair;
+  for (std::size_t i = 0; i < s.bodies.size(); ++i) {
+    const fcl::CollisionObjectd& bi = *s.bodies[i].object;
+    for (const auto& [id, o] : s.objects) {
+      if (s.world_pair_allowed(i, o, id)) continue;
+      if (aabb_distance(bi.getAABB(), o.object->getAABB()) >= best) continue;
+      const double d = distance_pair(bi, *o.object);
+      if (d < best) {
+        best = d;
+        pair = {s.bodies[i].spec.name, o.spec.name, d};
+      }
+    }
+    for (std::size_t j = i + 1; j < s.bodies.size(); ++j) {
+      if (!s.self_pair_checked(i, j)) continue;
+      const fcl::CollisionObjectd& bj = *s.bodies[j].object;
+      if (aabb_distance(bi.getAABB(), bj.getAABB()) >= best) continue;
+      const double d = distance_pair(bi, bj);
+      if (d < best) {
+        best = d;
+        pair = {s.bodies[i].spec.name, s.bodies[j].spec.name, d};
+      }
+    }
+  }
+  if (closest) *closest = pair;
+  return best;
+}
+
+Eigen::VectorXd CollisionScene::lever_arms(const Eigen::VectorXd& q) {
+  Impl& s = *impl_;
+  s.update(q);
+  const int n = s.model.dof();
+  const arm::Matrix6Xd J = arm::jacobian_space(s.model, q);
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector3d w = J.col(j).head<3>();
+    const Eigen::Vector3d v = J.col(j).tail<3>();
+    const Eigen::Vector3d p = w.cross(v);  // a point on the axis (|w| = 1)
+    for (const Impl::Body& b : s.bodies) {
+      const bool moves = b.spec.frame == BodyFrame::kTool ||
+                         (b.spec.frame == BodyFrame::kLink && b.spec.link >= j);
+      if (!moves) continue;
+      const Eigen::Vector3d c = b.object->getTranslation();
+      r[j] = std::max(r[j], (c - p).cross(w).norm() + b.radius);
+    }
+  }
+  return r;
+}
+
+long long CollisionScene::checks() const { return impl_->checks; }
+
+}  // namespace chessarm::planner
