@@ -1,1 +1,9 @@
-# (engine-bridge: targets added as the module lands)
+# UCI engine bridge: any UCI engine as a supervised child process (issue 3).
+chessarm_add_module(engine
+  SOURCES
+    src/process.cpp
+    src/uci.cpp
+    src/strength.cpp
+    src/engine.cpp
+  PUBLIC_DEPS chessarm::common chessarm::board
+)
