@@ -1,0 +1,62 @@
+# The dynamics code generator of the arm module (docs/arm_dynamics.md).
+#   chessarm_arm_codegen  internal static library: expression graph, emitter, tracer
+#   chessarm_codegen      the build-time program (one run per robot description)
+#   chessarm::arm_generated  the generated AR4 MK3 functions, header
+#                         chessarm/arm/generated/ar4_mk3.hpp (installed)
+add_library(chessarm_arm_codegen STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/expr.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/emit.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/generate.cpp)
+target_include_directories(chessarm_arm_codegen PUBLIC ${CMAKE_CURRENT_LIST_DIR}/../src)
+target_link_libraries(chessarm_arm_codegen PUBLIC chessarm::arm)
+chessarm_target_flags(chessarm_arm_codegen)
+
+add_executable(chessarm_codegen ${CMAKE_CURRENT_LIST_DIR}/chessarm_codegen.cpp)
+target_link_libraries(chessarm_codegen PRIVATE chessarm_arm_codegen)
+chessarm_target_flags(chessarm_codegen)
+
+# chessarm_generate_dynamics(<out_cpp_var> NAMESPACE <ns> (ROBOT <ar4-mkN> | URDF <file>
+#     [BASE <link>] [TIP <link>]) (HEADER_INCLUDE <path> | OUT_HPP_VAR <var>))
+# Adds the custom command that runs chessarm_codegen at build time and returns the generated
+# .cpp (and with OUT_HPP_VAR the generated header) under <build>/generated/. Call it in the
+# directory of the target that compiles the result (CMake's rule for custom-command outputs).
+function(chessarm_generate_dynamics out_var)
+  cmake_parse_arguments(ARG "" "NAMESPACE;ROBOT;URDF;BASE;TIP;HEADER_INCLUDE;OUT_HPP_VAR" ""
+                        ${ARGN})
+  set(dir ${PROJECT_BINARY_DIR}/generated/chessarm/arm/generated)
+  set(cpp ${dir}/${ARG_NAMESPACE}.cpp)
+  set(args --namespace ${ARG_NAMESPACE} --out-cpp ${cpp})
+  set(depends chessarm_codegen)
+  if(ARG_ROBOT)
+    list(APPEND args --robot ${ARG_ROBOT})
+  else()
+    list(APPEND args --urdf ${ARG_URDF})
+    list(APPEND depends ${ARG_URDF})
+    if(ARG_BASE)
+      list(APPEND args --base ${ARG_BASE})
+    endif()
+    if(ARG_TIP)
+      list(APPEND args --tip ${ARG_TIP})
+    endif()
+  endif()
+  set(outputs ${cpp})
+  if(ARG_HEADER_INCLUDE)
+    list(APPEND args --header-include ${ARG_HEADER_INCLUDE})
+  else()
+    set(hpp ${dir}/${ARG_NAMESPACE}.hpp)
+    list(APPEND args --out-hpp ${hpp})
+    list(APPEND outputs ${hpp})
+    set(${ARG_OUT_HPP_VAR} ${hpp} PARENT_SCOPE)
+  endif()
+  add_custom_command(OUTPUT ${outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${dir}
+    COMMAND chessarm_codegen ${args}
+    DEPENDS ${depends}
+    COMMENT "chessarm_codegen: generating ${ARG_NAMESPACE} dynamics"
+    VERBATIM)
+  set(${out_var} ${cpp} PARENT_SCOPE)
+endfunction()
+
+chessarm_generate_dynamics(_chessarm_ar4_mk3_cpp NAMESPACE ar4_mk3 ROBOT ar4-mk3
+  HEADER_INCLUDE chessarm/arm/generated/ar4_mk3.hpp)
+chessarm_add_module(arm_generated SOURCES ${_chessarm_ar4_mk3_cpp})

@@ -1,0 +1,129 @@
+// chessarm_codegen: the build-time code generator of the arm module. Loads a robot description
+// (the built-in AR4 variants or any URDF serial arm), traces the recursive dynamics
+// symbolically and writes straight-line C++ (docs/arm_dynamics.md).
+//
+//   chessarm_codegen (--robot ar4-mk3 | --urdf FILE [--base LINK] [--tip LINK])
+//                    --namespace NAME --out-cpp FILE [--out-hpp FILE] [--header-include PATH]
+//                    [--gravity GX,GY,GZ] [--stats]
+//
+// --out-hpp writes a self-contained header; without it the .cpp includes --header-include (a
+// committed, documented header such as chessarm/arm/generated/ar4_mk3.hpp). Files are only
+// rewritten when their content changes, so an unchanged model does not trigger a recompile.
+// Exit codes: 0 ok, 1 failed to write, 2 bad arguments or invalid robot description.
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "chessarm/arm/dynamics.hpp"
+#include "chessarm/arm/robot_model.hpp"
+#include "codegen/generate.hpp"
+
+namespace {
+
+bool write_if_changed(const std::string& path, const std::string& text) {
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (in) {
+      std::stringstream ss;
+      ss << in.rdbuf();
+      if (ss.str() == text) return true;
+    }
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  return static_cast<bool>(out);
+}
+
+[[noreturn]] void usage_error(const std::string& msg) {
+  std::fprintf(stderr, "chessarm_codegen: %s\n", msg.c_str());
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace chessarm::arm;
+  std::string robot, urdf, base, tip, ns, out_cpp, out_hpp, header_include, gravity;
+  bool stats = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--robot") robot = value();
+    else if (a == "--urdf") urdf = value();
+    else if (a == "--base") base = value();
+    else if (a == "--tip") tip = value();
+    else if (a == "--namespace") ns = value();
+    else if (a == "--out-cpp") out_cpp = value();
+    else if (a == "--out-hpp") out_hpp = value();
+    else if (a == "--header-include") header_include = value();
+    else if (a == "--gravity") gravity = value();
+    else if (a == "--stats") stats = true;
+    else usage_error("unknown argument '" + a + "'");
+  }
+  if (robot.empty() == urdf.empty()) usage_error("give exactly one of --robot or --urdf");
+  if (ns.empty()) usage_error("--namespace is required");
+  if (out_cpp.empty()) usage_error("--out-cpp is required");
+  if (out_hpp.empty() == header_include.empty()) {
+    usage_error("give exactly one of --out-hpp (write a header) or --header-include");
+  }
+  try {
+    codegen::GenerateOptions options;
+    options.name_space = ns;
+    if (!gravity.empty()) {
+      double g[3];
+      char tail = 0;
+      if (std::sscanf(gravity.c_str(), "%lf,%lf,%lf%c", &g[0], &g[1], &g[2], &tail) != 3) {
+        usage_error("--gravity '" + gravity + "': expected GX,GY,GZ in m/s^2");
+      }
+      options.g_R = {g[0], g[1], g[2]};
+    }
+    RobotModel model = [&] {
+      if (!robot.empty()) {
+        options.source_description = "the built-in " + robot + " model (RobotModel::ar4)";
+        return RobotModel::ar4(parse_ar4_variant(robot));
+      }
+      UrdfOptions uo;
+      uo.base_link = base;
+      uo.tip_link = tip;
+      const auto slash = urdf.find_last_of('/');
+      options.source_description =
+          "URDF " + (slash == std::string::npos ? urdf : urdf.substr(slash + 1));
+      return RobotModel::from_urdf(urdf, uo);
+    }();
+    const Dynamics dyn(model);
+    const codegen::GeneratedCode code = codegen::generate(dyn.params(), options);
+    std::string include = header_include;
+    if (!out_hpp.empty()) {
+      const auto slash = out_hpp.find_last_of('/');
+      include = slash == std::string::npos ? out_hpp : out_hpp.substr(slash + 1);
+      if (!write_if_changed(out_hpp, code.header)) {
+        std::fprintf(stderr, "chessarm_codegen: cannot write %s\n", out_hpp.c_str());
+        return 1;
+      }
+    }
+    if (!write_if_changed(out_cpp, code.source(include))) {
+      std::fprintf(stderr, "chessarm_codegen: cannot write %s\n", out_cpp.c_str());
+      return 1;
+    }
+    if (stats) {
+      for (const auto& f : code.functions) {
+        std::printf("%-24s %5d mul %5d add/sub %4d neg %2d sin %2d cos  (%d flops)\n",
+                    f.name.c_str(), f.ops.mul, f.ops.add + f.ops.sub, f.ops.neg, f.ops.sin,
+                    f.ops.cos, f.ops.flops());
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "chessarm_codegen: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,60 @@
+#include "codegen/emit.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace chessarm::arm::codegen {
+
+std::string literal(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  if (v < 0) s = "(" + s + ")";
+  return s;
+}
+
+std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
+                      const std::string& indent) {
+  const auto n_nodes = static_cast<std::size_t>(graph.size());
+  std::vector<char> live(n_nodes, 0);
+  std::vector<int> stack;
+  for (const Output& o : outputs) stack.push_back(o.node);
+  while (!stack.empty()) {
+    const int id = stack.back();
+    stack.pop_back();
+    if (live[static_cast<std::size_t>(id)]) continue;
+    live[static_cast<std::size_t>(id)] = 1;
+    const Node& n = graph.node(id);
+    if (n.op != Op::kInput && n.a >= 0) stack.push_back(n.a);
+    if (n.b >= 0) stack.push_back(n.b);
+  }
+
+  std::vector<std::string> name(n_nodes);
+  std::string body;
+  int temp = 0;
+  const auto ref = [&](int id) -> const std::string& { return name[static_cast<std::size_t>(id)]; };
+  for (std::size_t i = 0; i < n_nodes; ++i) {
+    if (!live[i]) continue;
+    const Node& n = graph.node(static_cast<int>(i));
+    std::string expr;
+    switch (n.op) {
+      case Op::kConst: name[i] = literal(n.value); continue;
+      case Op::kInput: name[i] = graph.input_names()[static_cast<std::size_t>(n.input)]; continue;
+      case Op::kAdd: expr = ref(n.a) + " + " + ref(n.b); break;
+      case Op::kSub: expr = ref(n.a) + " - " + ref(n.b); break;
+      case Op::kMul: expr = ref(n.a) + " * " + ref(n.b); break;
+      case Op::kNeg: expr = "-" + ref(n.a); break;
+      case Op::kSin: expr = "std::sin(" + ref(n.a) + ")"; break;
+      case Op::kCos: expr = "std::cos(" + ref(n.a) + ")"; break;
+    }
+    name[i] = "t" + std::to_string(temp++);
+    body += indent + "const double " + name[i] + " = " + expr + ";\n";
+  }
+  for (const Output& o : outputs) {
+    body += indent + o.lhs + " = " + ref(o.node) + ";\n";
+  }
+  return body;
+}
+
+}  // namespace chessarm::arm::codegen

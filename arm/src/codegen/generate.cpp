@@ -1,0 +1,178 @@
+#include "codegen/generate.hpp"
+
+#include <cctype>
+#include <stdexcept>
+
+#include "codegen/emit.hpp"
+
+namespace chessarm::arm::codegen {
+namespace {
+
+std::vector<Sym> inputs(const std::string& name, int n) {
+  std::vector<Sym> v;
+  for (int i = 0; i < n; ++i) v.push_back(Sym::input(name + "[" + std::to_string(i) + "]"));
+  return v;
+}
+
+std::vector<Output> outputs(const std::string& name, const std::vector<Sym>& v) {
+  std::vector<Output> out;
+  for (std::size_t i = 0; i < v.size(); ++i) out.push_back({name + "[" + std::to_string(i) + "]",
+                                                            v[i].id});
+  return out;
+}
+
+GeneratedFunction make(const Graph& g, std::string name, std::string params,
+                       const std::vector<std::string>& used_params, std::string doc,
+                       const std::vector<Output>& outs) {
+  GeneratedFunction f;
+  f.name = std::move(name);
+  f.declaration = "void " + f.name + "(" + params + ") noexcept";
+  std::vector<int> roots;
+  for (const auto& o : outs) roots.push_back(o.node);
+  f.ops = g.count(roots);
+  f.doc = std::move(doc);
+  for (const auto& p : used_params) f.body += "  (void)" + p + ";\n";
+  f.body += emit_body(g, outs);
+  return f;
+}
+
+std::string ops_text(const OpCount& c) {
+  return std::to_string(c.mul) + " mul, " + std::to_string(c.add + c.sub) + " add/sub, " +
+         std::to_string(c.neg) + " neg, " + std::to_string(c.sin) + " sin, " +
+         std::to_string(c.cos) + " cos";
+}
+
+}  // namespace
+
+GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& options) {
+  const std::string& ns = options.name_space;
+  bool ok = !ns.empty() && (std::isalpha(static_cast<unsigned char>(ns[0])) || ns[0] == '_');
+  for (char ch : ns) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+  if (!ok) {
+    throw std::invalid_argument("codegen: namespace '" + ns +
+                                "': must be a C++ identifier ([A-Za-z_][A-Za-z0-9_]*)");
+  }
+  const int n = P.n;
+  Graph g;
+  ScopedGraph scope(g);
+  const std::vector<Sym> q = inputs("q", n);
+  const std::vector<Sym> qd = inputs("qd", n);
+  const std::vector<Sym> qdd = inputs("qdd", n);
+  const std::vector<Sym> wrench = inputs("wrench_E", 6);
+  const std::vector<Sym> zeros(static_cast<std::size_t>(n), Sym(0.0));
+  const Sym grav[3] = {Sym(options.g_R.x()), Sym(options.g_R.y()), Sym(options.g_R.z())};
+  const Sym nograv[3] = {Sym(0.0), Sym(0.0), Sym(0.0)};
+
+  GeneratedCode code;
+  code.options = options;
+  code.dof = n;
+  const std::string nn = std::to_string(n);
+  {
+    std::vector<Sym> tau(static_cast<std::size_t>(n));
+    detail::rne<Sym>(P, q.data(), qd.data(), qdd.data(), grav, nullptr, tau.data());
+    code.functions.push_back(make(
+        g, "inverse_dynamics", "const double* q, const double* qd, const double* qdd, double* tau",
+        {"q", "qd", "qdd"},
+        "/// Inverse dynamics tau = M(q) qdd + c(q, qd) + g(q) with gravity kGravity [N m].\n"
+        "/// q [rad], qd [rad/s], qdd [rad/s^2], tau: arrays of kDof entries.\n",
+        outputs("tau", tau)));
+  }
+  {
+    std::vector<Sym> tau(static_cast<std::size_t>(n));
+    detail::rne<Sym>(P, q.data(), qd.data(), qdd.data(), grav, wrench.data(), tau.data());
+    code.functions.push_back(make(
+        g, "inverse_dynamics_wrench",
+        "const double* q, const double* qd, const double* qdd, const double* wrench_E, "
+        "double* tau",
+        {"q", "qd", "qdd", "wrench_E"},
+        "/// Inverse dynamics with a tip wrench: tau = M qdd + c + g + J_b^T wrench_E [N m].\n"
+        "/// wrench_E = (moment [N m], force [N]) the flange exerts on the environment, in the\n"
+        "/// flange frame E about its origin (6 entries); other arrays as inverse_dynamics.\n",
+        outputs("tau", tau)));
+  }
+  {
+    std::vector<Sym> tau(static_cast<std::size_t>(n));
+    detail::rne<Sym>(P, q.data(), zeros.data(), zeros.data(), grav, nullptr, tau.data());
+    code.functions.push_back(make(g, "gravity_torques", "const double* q, double* tau", {"q"},
+                                  "/// Gravity torques g(q) with gravity kGravity [N m].\n",
+                                  outputs("tau", tau)));
+  }
+  {
+    std::vector<Sym> c(static_cast<std::size_t>(n));
+    detail::rne<Sym>(P, q.data(), qd.data(), zeros.data(), nograv, nullptr, c.data());
+    code.functions.push_back(make(g, "coriolis", "const double* q, const double* qd, double* c",
+                                  {"q", "qd"},
+                                  "/// Coriolis and centrifugal torques c(q, qd) = C(q, qd) qd "
+                                  "[N m].\n",
+                                  outputs("c", c)));
+  }
+  {
+    std::vector<Sym> M(static_cast<std::size_t>(n * n));
+    detail::crba<Sym>(P, q.data(), M.data());
+    code.functions.push_back(make(g, "mass_matrix", "const double* q, double* M", {"q"},
+                                  "/// Joint-space mass matrix M(q), kDof x kDof, column-major "
+                                  "(symmetric) [kg m^2].\n",
+                                  outputs("M", M)));
+  }
+  {
+    std::array<detail::Tf<Sym>, detail::kDynMaxDof + 1> X;
+    detail::link_frames<Sym>(P, q.data(), X.data());
+    const auto& E = X[static_cast<std::size_t>(n)];
+    std::vector<Output> outs;
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 4; ++r) {
+        int id = g.zero();
+        if (r < 3 && c < 3) id = E.R[static_cast<std::size_t>(r * 3 + c)].id;
+        if (r < 3 && c == 3) id = E.p[static_cast<std::size_t>(r)].id;
+        if (r == 3 && c == 3) id = g.one();
+        outs.push_back({"X_RE[" + std::to_string(c * 4 + r) + "]", id});
+      }
+    }
+    code.functions.push_back(make(g, "fk", "const double* q, double* X_RE", {"q"},
+                                  "/// Flange pose X_RE(q) (frame E in base R) as a 4x4 "
+                                  "homogeneous matrix, column-major\n"
+                                  "/// (Eigen::Map<Eigen::Matrix4d> compatible) [m].\n",
+                                  outs));
+  }
+
+  std::string h;
+  h += "#pragma once\n";
+  h += "/// Generated by chessarm_codegen from " + options.source_description +
+       ". Do not edit.\n";
+  h += "/// Straight-line dynamics and kinematics of one robot (docs/arm_dynamics.md).\n";
+  h += "/// Frames: R robot base, E flange. All arrays are plain double arrays.\n\n";
+  h += "namespace chessarm::arm::generated::" + ns + " {\n\n";
+  h += "/// Number of joints.\ninline constexpr int kDof = " + nn + ";\n";
+  h += "/// Gravity compiled into inverse_dynamics and gravity_torques, in R [m/s^2].\n";
+  h += "inline constexpr double kGravity[3] = {" + literal(options.g_R.x()) + ", " +
+       literal(options.g_R.y()) + ", " + literal(options.g_R.z()) + "};\n\n";
+  for (const auto& f : code.functions) {
+    h += f.doc + "/// Cost: " + ops_text(f.ops) + ".\n" + f.declaration + ";\n\n";
+  }
+  h += "}  // namespace chessarm::arm::generated::" + ns + "\n";
+  code.header = h;
+  return code;
+}
+
+std::string GeneratedCode::source(const std::string& header_include) const {
+  std::string s;
+  s += "// Generated by chessarm_codegen from " + options.source_description +
+       ". Do not edit.\n";
+  s += "// Straight-line code traced from arm/src/dynamics_impl.hpp (docs/arm_dynamics.md).\n";
+  s += "#include \"" + header_include + "\"\n\n#include <cmath>\n\n";
+  s += "namespace chessarm::arm::generated::" + options.name_space + " {\n\n";
+  s += "static_assert(kDof == " + std::to_string(dof) +
+       ", \"header and generated code disagree on the number of joints\");\n";
+  for (int k = 0; k < 3; ++k) {
+    s += "static_assert(kGravity[" + std::to_string(k) + "] == " +
+         literal(options.g_R(k)) + ", \"header and generated code disagree on gravity\");\n";
+  }
+  s += "\n";
+  for (const auto& f : functions) {
+    s += "// " + ops_text(f.ops) + "\n" + f.declaration + " {\n" + f.body + "}\n\n";
+  }
+  s += "}  // namespace chessarm::arm::generated::" + options.name_space + "\n";
+  return s;
+}
+
+}  // namespace chessarm::arm::codegen

@@ -1,0 +1,213 @@
+// The code generator: expression-graph rules, the trace against the double instantiation, and
+// the compiled generated code (AR4 MK3 from chessarm::arm_generated, the 7-joint test URDF
+// generated into the test build) against the recursive implementation.
+
+#include <doctest/doctest.h>
+
+#include <random>
+#include <string>
+
+#include "chessarm/arm/dynamics.hpp"
+#include "chessarm/arm/generated/ar4_mk3.hpp"
+#include "chessarm/arm/generated/dyn_arm7.hpp"
+#include "codegen/emit.hpp"
+#include "codegen/expr.hpp"
+#include "codegen/generate.hpp"
+
+namespace {
+
+using namespace chessarm::arm;
+using codegen::Graph;
+using codegen::ScopedGraph;
+using codegen::Sym;
+
+RobotModel arm7() {
+  UrdfOptions o;
+  o.tip_link = "flange";
+  return RobotModel::from_urdf(std::string(CHESSARM_SOURCE_DIR) + "/tests/arm/dynamics_arm7.urdf",
+                               o);
+}
+
+double rel_err(const double* a, const double* b, int n) {
+  double err = 0, scale = 1.0;
+  for (int i = 0; i < n; ++i) {
+    err = std::max(err, std::abs(a[i] - b[i]));
+    scale = std::max(scale, std::abs(b[i]));
+  }
+  return err / scale;
+}
+
+// Signature of one generated robot (function pointers into chessarm::arm::generated::<ns>).
+struct Generated {
+  void (*id)(const double*, const double*, const double*, double*) noexcept;
+  void (*id_wrench)(const double*, const double*, const double*, const double*, double*) noexcept;
+  void (*gravity)(const double*, double*) noexcept;
+  void (*coriolis)(const double*, const double*, double*) noexcept;
+  void (*mass)(const double*, double*) noexcept;
+  void (*fk)(const double*, double*) noexcept;
+  const double* g;
+};
+
+void compare_generated(const RobotModel& model, const Generated& gen, unsigned seed) {
+  const Dynamics dyn(model);
+  const int n = model.dof();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  double worst[6] = {0, 0, 0, 0, 0, 0};
+  for (int trial = 0; trial < 2000; ++trial) {
+    double q[12], qd[12], qdd[12], w[6], zero[12] = {};
+    for (int i = 0; i < n; ++i) {
+      const double lo = model.limits().lower(i), hi = model.limits().upper(i);
+      q[i] = lo + (hi - lo) * (0.5 + 0.5 * U(rng));
+      qd[i] = 2 * U(rng);
+      qdd[i] = 5 * U(rng);
+    }
+    for (double& x : w) x = 3 * U(rng);
+    double a[144], b[144];
+    dyn.inverse_dynamics(q, qd, qdd, gen.g, nullptr, a);
+    gen.id(q, qd, qdd, b);
+    worst[0] = std::max(worst[0], rel_err(b, a, n));
+    dyn.inverse_dynamics(q, qd, qdd, gen.g, w, a);
+    gen.id_wrench(q, qd, qdd, w, b);
+    worst[1] = std::max(worst[1], rel_err(b, a, n));
+    dyn.inverse_dynamics(q, zero, zero, gen.g, nullptr, a);
+    gen.gravity(q, b);
+    worst[2] = std::max(worst[2], rel_err(b, a, n));
+    const double g0[3] = {0, 0, 0};
+    dyn.inverse_dynamics(q, qd, zero, g0, nullptr, a);
+    gen.coriolis(q, qd, b);
+    worst[3] = std::max(worst[3], rel_err(b, a, n));
+    dyn.mass_matrix(q, a);
+    gen.mass(q, b);
+    worst[4] = std::max(worst[4], rel_err(b, a, n * n));
+    dyn.fk(q, a);
+    gen.fk(q, b);
+    worst[5] = std::max(worst[5], rel_err(b, a, 16));
+  }
+  CHECK(worst[0] < 1e-12);
+  CHECK(worst[1] < 1e-12);
+  CHECK(worst[2] < 1e-12);
+  CHECK(worst[3] < 1e-12);
+  CHECK(worst[4] < 1e-12);
+  CHECK(worst[5] < 1e-12);
+}
+
+}  // namespace
+
+TEST_CASE("Codegen graph: folds constants and drops x*0, x*1, x+0") {
+  Graph g;
+  ScopedGraph scope(g);
+  const Sym x = Sym::input("x");
+  CHECK((x * 0.0).id == g.zero());
+  CHECK((x * 1.0).id == x.id);
+  CHECK((x + 0.0).id == x.id);
+  CHECK((0.0 + x).id == x.id);
+  CHECK((x - 0.0).id == x.id);
+  CHECK((x - x).id == g.zero());
+  const Sym k = Sym(2.0) * Sym(3.5) + Sym(1.0);
+  CHECK(g.is_const(k.id, 8.0));
+  CHECK(g.is_const(codegen::cos(Sym(0.0)).id, 1.0));
+  CHECK(g.count({(x * 0.0 + 1.0 * x).id}).flops() == 0);
+}
+
+TEST_CASE("Codegen graph: hash-consing shares identical and commuted subexpressions") {
+  Graph g;
+  ScopedGraph scope(g);
+  const Sym x = Sym::input("x"), y = Sym::input("y");
+  CHECK((x * y).id == (y * x).id);
+  CHECK((x + y).id == (y + x).id);
+  CHECK(codegen::sin(x).id == codegen::sin(x).id);
+  // -3 x and 3 x share the product; the negation folds into the subtraction.
+  const Sym e = y + Sym(-3.0) * x;
+  const Sym f = Sym(3.0) * x;
+  const auto& n = g.node(e.id);
+  CHECK(n.op == codegen::Op::kSub);
+  CHECK(n.b == f.id);
+  CHECK(g.count({e.id, f.id}).flops() == 2);
+  // 2 * (3 * x) reassociates to 6 * x.
+  CHECK((Sym(2.0) * (Sym(3.0) * x)).id == (Sym(6.0) * x).id);
+}
+
+TEST_CASE("Codegen graph: emitted statements name every live node once") {
+  Graph g;
+  ScopedGraph scope(g);
+  const Sym x = Sym::input("q[0]");
+  const Sym c = codegen::cos(x), s = codegen::sin(x);
+  const Sym dead = s * s * s;
+  (void)dead;
+  const std::string body = codegen::emit_body(g, {{"out[0]", (c * 0.5 + s).id}});
+  CHECK(body.find("std::cos(q[0])") != std::string::npos);
+  CHECK(body.find("0.5 * t0") != std::string::npos);
+  CHECK(body.find("out[0] = ") != std::string::npos);
+  CHECK(body.find("t3 = t2 + t1;") != std::string::npos);
+  CHECK(body.find("t4") == std::string::npos);  // the dead cube is not emitted
+  CHECK(codegen::literal(-0.1) == "(-0.10000000000000001)");
+  CHECK(codegen::literal(2.0) == "2.0");
+}
+
+TEST_CASE("Codegen trace: the graph evaluates to the double instantiation of the recursion") {
+  const RobotModel m = arm7();
+  const Dynamics dyn(m);
+  const int n = m.dof();
+  Graph g;
+  ScopedGraph scope(g);
+  std::vector<Sym> q, qd, qdd;
+  for (int i = 0; i < n; ++i) q.push_back(Sym::input("q" + std::to_string(i)));
+  for (int i = 0; i < n; ++i) qd.push_back(Sym::input("qd" + std::to_string(i)));
+  for (int i = 0; i < n; ++i) qdd.push_back(Sym::input("qdd" + std::to_string(i)));
+  const Sym grav[3] = {Sym(0.0), Sym(0.0), Sym(-kStandardGravity)};
+  std::vector<Sym> tau(static_cast<std::size_t>(n));
+  detail::rne<Sym>(dyn.params(), q.data(), qd.data(), qdd.data(), grav, nullptr, tau.data());
+  std::vector<int> roots;
+  for (const Sym& t : tau) roots.push_back(t.id);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 100; ++trial) {
+    std::vector<double> in(static_cast<std::size_t>(3 * n));
+    for (double& v : in) v = U(rng);
+    const std::vector<double> sym = g.evaluate(roots, in);
+    double ref[12];
+    const double gr[3] = {0, 0, -kStandardGravity};
+    dyn.inverse_dynamics(in.data(), in.data() + n, in.data() + 2 * n, gr, nullptr, ref);
+    CHECK(rel_err(sym.data(), ref, n) < 1e-13);
+  }
+}
+
+TEST_CASE("Codegen trace: AR4 inverse dynamics needs no trig of q1") {
+  // Gravity is parallel to J1's axis, so tau does not depend on q1: the folded trace has 5
+  // sin/cos pairs, not 6.
+  const Dynamics dyn(RobotModel::ar4(Ar4Variant::kMk3));
+  codegen::GenerateOptions o;
+  o.name_space = "ar4";
+  const codegen::GeneratedCode code = codegen::generate(dyn.params(), o);
+  const auto& id = code.functions.front();
+  REQUIRE(id.name == "inverse_dynamics");
+  CHECK(id.ops.sin == 5);
+  CHECK(id.ops.cos == 5);
+  CHECK(id.ops.flops() < 1000);
+  CHECK(code.header.find("inline constexpr int kDof = 6;") != std::string::npos);
+  CHECK_THROWS_WITH_AS(
+      [] {
+        codegen::GenerateOptions bad;
+        bad.name_space = "ar4-mk3";
+        (void)codegen::generate(Dynamics(RobotModel::ar4(Ar4Variant::kMk3)).params(), bad);
+      }(),
+      doctest::Contains("namespace 'ar4-mk3': must be a C++ identifier"), std::invalid_argument);
+}
+
+TEST_CASE("Codegen: generated AR4 MK3 functions equal the recursive ones to 1e-12") {
+  namespace G = chessarm::arm::generated::ar4_mk3;
+  compare_generated(RobotModel::ar4(Ar4Variant::kMk3),
+                    {G::inverse_dynamics, G::inverse_dynamics_wrench, G::gravity_torques,
+                     G::coriolis, G::mass_matrix, G::fk, G::kGravity},
+                    101);
+}
+
+TEST_CASE("Codegen: generated 7-joint URDF arm functions equal the recursive ones to 1e-12") {
+  namespace G = chessarm::arm::generated::dyn_arm7;
+  static_assert(G::kDof == 7);
+  compare_generated(arm7(),
+                    {G::inverse_dynamics, G::inverse_dynamics_wrench, G::gravity_torques,
+                     G::coriolis, G::mass_matrix, G::fk, G::kGravity},
+                    102);
+}
