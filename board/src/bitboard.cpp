@@ -63,14 +63,21 @@ Bitboard relevant_mask(int s, const int (*dirs)[2]) {
   return result;
 }
 
-void init_magics(Magic* magics, Bitboard* table, const int (*dirs)[2], uint64_t seed) {
-  Prng prng{seed};
+// Per-rank seeds of the magic search. They only make the start-up search short: each was
+// chosen as the best of seeds 1..400 by counting search attempts for that rank with this
+// generator (a one-off run of the same search); any seed yields correct magics.
+constexpr uint64_t kRookSeeds[8] = {390, 370, 67, 109, 42, 210, 204, 30};
+constexpr uint64_t kBishopSeeds[8] = {276, 236, 147, 11, 47, 210, 383, 146};
+
+void init_magics(Magic* magics, Bitboard* table, const int (*dirs)[2], const uint64_t* seeds) {
+  Prng prng{seeds[0]};
   Bitboard* next_slot = table;
   std::vector<Bitboard> occupancy(4096);
   std::vector<Bitboard> reference(4096);
   std::vector<int> epoch(4096, 0);
   int attempt = 0;
   for (int s = 0; s < 64; ++s) {
+    if (s % 8 == 0) prng = Prng{seeds[s / 8]};
     Magic& m = magics[s];
     m.mask = relevant_mask(s, dirs);
     const int bits = popcount(m.mask);
@@ -131,8 +138,8 @@ void init_all() {
       if (r > 0) t.pawn[1][s] |= bit((r - 1) * 8 + f + df);
     }
   }
-  init_magics(t.rook, g_rook_table, kRookDirs, 0x9E3779B97F4A7C15ULL);
-  init_magics(t.bishop, g_bishop_table, kBishopDirs, 0xD1B54A32D192ED03ULL);
+  init_magics(t.rook, g_rook_table, kRookDirs, kRookSeeds);
+  init_magics(t.bishop, g_bishop_table, kBishopDirs, kBishopSeeds);
   for (int a = 0; a < 64; ++a) {
     for (int b = 0; b < 64; ++b) {
       t.between[a][b] = t.line[a][b] = 0;

@@ -407,49 +407,58 @@ std::string escape(std::string_view s) {
   return out;
 }
 
-class Wrapper {
+// Movetext as tokens; "(" is glued to the token after it and ")" to the token before it.
+class Tokens {
  public:
-  void word(const std::string& w) {
-    if (!line_.empty() && line_.size() + 1 + w.size() > 79) {
-      out_ += line_ + '\n';
-      line_.clear();
+  void word(std::string w) {
+    if (open_) {
+      w = "(" + w;
+      open_ = false;
     }
-    if (!line_.empty()) line_ += ' ';
-    line_ += w;
+    words_.push_back(std::move(w));
   }
+  void open() { open_ = true; }
+  void close() { words_.back() += ")"; }
   void comment(const std::string& c) {
+    std::string clean;
+    for (char ch : c) clean += ch == '}' ? ')' : ch;  // '}' cannot appear inside a comment
+    clean = collapse_ws(clean);
     std::vector<std::string> words;
     size_t i = 0;
-    const std::string clean = [&] {
-      std::string s;
-      for (char ch : c) s += ch == '}' ? ')' : ch;
-      return collapse_ws(s);
-    }();
     while (i < clean.size()) {
       const size_t j = clean.find(' ', i);
       words.push_back(clean.substr(i, j == std::string::npos ? std::string::npos : j - i));
       if (j == std::string::npos) break;
       i = j + 1;
     }
-    if (words.empty()) {
-      word("{}");
-      return;
-    }
+    if (words.empty()) words.emplace_back();
     words.front() = "{" + words.front();
     words.back() += "}";
-    for (const auto& w : words) word(w);
+    for (auto& w : words) word(std::move(w));
   }
-  std::string finish() {
-    if (!line_.empty()) out_ += line_ + '\n';
-    return out_;
+  // Joins with single spaces into lines of at most 79 characters (section 8.2.2.1 of the PGN
+  // standard limits export lines to 79 characters plus the newline, i.e. 80 columns).
+  std::string wrap() const {
+    std::string out;
+    std::string line;
+    for (const auto& w : words_) {
+      if (!line.empty() && line.size() + 1 + w.size() > 79) {
+        out += line + '\n';
+        line.clear();
+      }
+      if (!line.empty()) line += ' ';
+      line += w;
+    }
+    if (!line.empty()) out += line + '\n';
+    return out;
   }
 
  private:
-  std::string out_;
-  std::string line_;
+  std::vector<std::string> words_;
+  bool open_ = false;
 };
 
-void write_line(Wrapper& w, const PgnLine& line, Position pos) {
+void write_line(Tokens& w, const PgnLine& line, Position pos) {
   for (const auto& c : line.comments_before) w.comment(c);
   bool need_number = true;  // black's move needs "N..." at line start, after comments/variations
   for (const PgnNode& node : line.nodes) {
@@ -467,9 +476,9 @@ void write_line(Wrapper& w, const PgnLine& line, Position pos) {
       need_number = true;
     }
     for (const PgnLine& v : node.variations) {
-      w.word("(");
+      w.open();
       write_line(w, v, pos);
-      w.word(")");
+      w.close();
       need_number = true;
     }
     pos = pos.play(node.move);
@@ -558,10 +567,10 @@ std::string write_pgn(const PgnGame& game) {
     tag_line("FEN", game.start.to_fen());
   }
   out += '\n';
-  Wrapper w;
+  Tokens w;
   write_line(w, game.mainline, game.start);
   w.word(game.result);
-  out += w.finish();
+  out += w.wrap();
   return out;
 }
 
