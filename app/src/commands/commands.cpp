@@ -10,6 +10,8 @@ const std::vector<Command>& commands() {
       {"perft", "count legal move tree nodes (move generator check and speed)", run_perft},
       {"pgn", "parse PGN files and re-emit them in export format (--check: report only)",
        run_pgn},
+      {"engine", "run a UCI engine: bestmove, analyse (MultiPV), info (id and options)",
+       run_engine},
   };
   return table;
 }

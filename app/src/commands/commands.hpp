@@ -22,6 +22,7 @@ const std::vector<Command>& commands();
 int run_version(const Args& args);
 int run_perft(const Args& args);
 int run_pgn(const Args& args);
+int run_engine(const Args& args);
 // (one declaration per subcommand; keep in the order of commands.cpp)
 
 }  // namespace chessarm::app
