@@ -1,2 +1,11 @@
 # Google Benchmark programs (built with -DCHESSARM_BENCH=ON). One chessarm_add_bench() per
 # program; CI smoke-runs each with --benchmark_min_time=0.001 (.ci/run).
+# arm-dyn: generated vs recursive vs KDL dynamics and FK of the AR4 (docs/arm_dynamics.md).
+chessarm_add_bench(arm_dynamics
+  SOURCES arm_dynamics.cpp ${PROJECT_SOURCE_DIR}/tests/arm/dynamics_kdl.cpp
+  DEPS chessarm::arm chessarm::arm_generated orocos-kdl urdfdom::urdfdom_model)
+target_include_directories(bench_arm_dynamics PRIVATE ${PROJECT_SOURCE_DIR}/tests/arm)
+# engine: bridge overhead per `go depth 1` and cold start to readyok against stockfish (docs/engine.md).
+chessarm_add_bench(engine_bridge SOURCES engine_bridge.cpp DEPS chessarm::engine chessarm::board)
+# board: perft vs Stockfish go perft on CPW positions, same run (docs/board.md).
+chessarm_add_bench(board_perft SOURCES board_perft.cpp DEPS chessarm::board)
