@@ -7,6 +7,7 @@ chessarm_add_module(vision
     src/solids.cpp
     src/renderer.cpp
     src/tag36h11.cpp
+    src/camera_calibration.cpp
     src/tags.cpp
     src/board_pose.cpp
     src/squares.cpp

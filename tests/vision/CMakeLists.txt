@@ -1,1 +1,10 @@
-# (tests for vision)
+# vision tests (vision-render: camera/renderer cases; vision-perception: tags, pose, squares,
+# inference, replay). Append sources to the list.
+chessarm_add_test(vision
+  SOURCES
+    tags_test.cpp
+    pose_test.cpp
+    squares_test.cpp
+    inference_test.cpp
+  DEPS chessarm::vision
+)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <opencv2/calib3d.hpp>
@@ -23,13 +25,14 @@ constexpr int kPointsPerSquare = kLayers * (1 + 2 * kRingPoints);
 bool is_light(int index) { return ((index & 7) + (index >> 3)) % 2 == 1; }  // a1 is dark
 
 struct Geometry {
-  double column_height = 0, column_radius = 0, mask_height = 0, mask_radius = 0;
+  double column_height = 0, column_radius = 0, mask_height = 0, mask_radius = 0, max_height = 0;
 };
 
 Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o) {
-  double h_min = 1e9, d_min = 1e9;
+  double h_min = 1e9, d_min = 1e9, h_max = 0;
   for (const auto& p : g.pieces) {
     h_min = std::min(h_min, p.height_m);
+    h_max = std::max(h_max, p.height_m);
     d_min = std::min(d_min, p.base_diameter_m);
   }
   Geometry s;
@@ -39,6 +42,7 @@ Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o
   // region that is hidden whatever stands there.
   s.mask_height = h_min;
   s.mask_radius = 0.4 * d_min;
+  s.max_height = h_max;
   return s;
 }
 
@@ -180,20 +184,58 @@ class Sampler {
 
   double depth(int i) const { return depth_[static_cast<size_t>(i)]; }
 
-  /// Marks square i occupied: its slim pawn-height silhouette hides what lies behind.
-  void add_mask(int i) {
+  /// Marks square i occupied by a piece `height_m` tall: its slim silhouette hides what lies
+  /// behind it.
+  void add_mask(int i, double height_m) {
     const auto c = g_.p_BS(Square(i));
     std::vector<cv::Point3d> ring;
     for (int k = 0; k < 12; ++k) {
       const double a = 2 * M_PI * k / 12;
-      for (double z : {0.0, sg_.mask_height}) {
+      for (double z : {0.0, height_m}) {
         ring.emplace_back(c.x + sg_.mask_radius * std::cos(a), c.y + sg_.mask_radius * std::sin(a), z);
       }
     }
     const auto px = project_B(ring, X_CB_, camera_);
     std::vector<cv::Point2f> pf(px.begin(), px.end()), hull;
     cv::convexHull(pf, hull);
-    masks_.push_back({hull, depth(i)});
+    masks_.push_back({hull, cv::boundingRect(hull), depth(i)});
+  }
+
+  /// Height of the piece on square i [m]: the highest point of its axis that still shows the
+  /// piece's colour. Every axis point below the top of a solid of revolution lies inside it,
+  /// so it projects onto the piece itself unless a nearer piece hides it.
+  template <class IsPiece>
+  double piece_height(int i, const Gain& gain, IsPiece is_piece) const {
+    const auto c = g_.p_BS(Square(i));
+    const double step = 0.004;
+    std::vector<cv::Point3d> axis;
+    for (double z = sg_.mask_height * 0.5; z <= sg_.max_height * 1.15; z += step) {
+      axis.emplace_back(c.x, c.y, z);
+    }
+    const auto px = project_B(axis, X_CB_, camera_);
+    double top = sg_.mask_height;
+    int misses = 0;
+    for (size_t k = 0; k < px.size(); ++k) {
+      if (!inside(img_, px[k]) || hidden(px[k], depth(i))) break;
+      if (is_piece(bilinear(img_, px[k].x, px[k].y) / gain.at(px[k].x, px[k].y))) {
+        top = std::max(top, axis[k].z);
+        misses = 0;
+      } else if (++misses >= 2) {
+        break;
+      }
+    }
+    return top + step;
+  }
+
+  bool hidden(const cv::Point2d& p, double depth_limit) const {
+    const cv::Point2f pf(static_cast<float>(p.x), static_cast<float>(p.y));
+    for (const auto& m : masks_) {
+      if (m.depth < depth_limit && m.box.contains(cv::Point(cvFloor(p.x), cvFloor(p.y))) &&
+          cv::pointPolygonTest(m.hull, pf, false) >= 0) {
+        return true;
+      }
+    }
+    return false;
   }
 
   void sample(int i, const Gain& gain, Samples* out) const {
@@ -203,15 +245,7 @@ class Sampler {
     for (size_t k = 0; k < kPointsPerSquare; ++k) {
       const cv::Point2d& p = px_[base + k];
       if (!inside(img_, p)) continue;
-      bool hidden = false;
-      for (const auto& m : masks_) {
-        if (m.depth < depth(i) &&
-            cv::pointPolygonTest(m.hull, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), false) >= 0) {
-          hidden = true;
-          break;
-        }
-      }
-      if (hidden) continue;
+      if (hidden(p, depth(i))) continue;
       acc += bilinear(img_, p.x, p.y) / gain.at(p.x, p.y);
       ++n;
     }
@@ -222,6 +256,7 @@ class Sampler {
  private:
   struct Mask {
     std::vector<cv::Point2f> hull;
+    cv::Rect box;
     double depth;
   };
   const cv::Mat& img_;
@@ -298,7 +333,10 @@ void SquareOptions::validate() const {
 std::string SquareObservations::to_string() const {
   std::string out;
   for (int rank = 7; rank >= 0; --rank) {
-    for (int file = 0; file < 8; ++file) out += to_char((*this)[Square::at(file, rank)].state);
+    for (int file = 0; file < 8; ++file) {
+      const auto& o = (*this)[Square::at(file, rank)];
+      out += o.visible_fraction > 0 ? to_char(o.state) : '?';
+    }
   }
   return out;
 }
@@ -308,8 +346,9 @@ std::string SquareObservations::diagram() const {
   for (int rank = 7; rank >= 0; --rank) {
     out += std::to_string(rank + 1);
     for (int file = 0; file < 8; ++file) {
+      const auto& o = (*this)[Square::at(file, rank)];
       out += ' ';
-      out += to_char((*this)[Square::at(file, rank)].state);
+      out += o.visible_fraction > 0 ? to_char(o.state) : '?';
     }
     out += '\n';
   }
@@ -327,10 +366,12 @@ std::optional<SquareObservations> SquareObservations::parse(const std::string& t
       case '.': o.state = SquareState::kEmpty; break;
       case 'w': o.state = SquareState::kWhite; break;
       case 'b': o.state = SquareState::kBlack; break;
+      case '?': o.state = SquareState::kEmpty; break;
       default: return std::nullopt;
     }
-    o.confidence = 1.0;
-    o.visible_fraction = 1.0;
+    const bool seen = text[static_cast<size_t>(i)] != '?';
+    o.confidence = seen ? 1.0 : 0.0;
+    o.visible_fraction = seen ? 1.0 : 0.0;
   }
   return out;
 }
@@ -398,7 +439,7 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
     const size_t k = static_cast<size_t>(i);
     const cv::Vec3d x = s.colour[k];
     std::array<double, 3> d = {distance(x, protos.empty[k], true),
-                               distance(x, protos.white, false),
+                               distance(x, protos.white, true),
                                distance(x, protos.black, false)};
     std::array<int, 3> idx = {0, 1, 2};
     std::sort(idx.begin(), idx.end(), [&](int a, int b) { return d[a] < d[b]; });
@@ -408,8 +449,21 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
     const double margin = d[idx[1]] - d[idx[0]];
     o.confidence = (1.0 - std::exp(-margin / options.confidence_scale)) *
                    std::min(1.0, s.visible[k] / 0.3);
-    if (s.visible[k] == 0) o.confidence = 0;
-    if (o.state != SquareState::kEmpty) sampler.add_mask(i);
+    if (s.visible[k] == 0) {
+      o.state = SquareState::kEmpty;
+      o.confidence = 0;
+    }
+    if (std::getenv("VPERC_DEBUG")) std::fprintf(stderr, "%s x=(%.0f %.0f %.0f) E=(%.0f %.0f %.0f) dE=%.1f dW=%.1f dB=%.1f vis=%.2f\n", Square(i).to_string().c_str(), x[0], x[1], x[2], protos.empty[k][0], protos.empty[k][1], protos.empty[k][2], d[0], d[1], d[2], s.visible[k]);
+    if (o.state != SquareState::kEmpty) {
+      const cv::Vec3d& own = o.state == SquareState::kWhite ? protos.white : protos.black;
+      const cv::Vec3d& other = o.state == SquareState::kWhite ? protos.black : protos.white;
+      const double h = sampler.piece_height(i, gain, [&](const cv::Vec3d& c) {
+        const double d_own = distance(c, own, true);
+        return d_own < distance(c, other, false) && d_own < distance(c, light_mode, true) &&
+               d_own < distance(c, dark_mode, true);
+      });
+      sampler.add_mask(i, h);
+    }
   }
   return out;
 }
@@ -452,7 +506,7 @@ SquareReference make_reference(const cv::Mat& image, const CameraModel& camera,
       }
       continue;
     }
-    sampler.add_mask(i);
+    sampler.add_mask(i, geometry.piece(piece->type).height_m);
     if (s.visible[k] < 0.3) continue;
     if (piece->color == board::Color::kWhite) {
       white += s.colour[k], ++nw;

@@ -49,13 +49,13 @@ struct InferenceOptions {
 
 /// One scored candidate.
 struct MoveCandidate {
-  board::Move move;
+  board::Move move{board::Square(0), board::Square(0), std::nullopt};
   double cost = 0;
 };
 
 /// The accepted move and how clearly it won.
 struct InferredMove {
-  board::Move move;
+  board::Move move{board::Square(0), board::Square(0), std::nullopt};
   double cost = 0;        ///< cost of the accepted move
   double margin = 0;      ///< second-best cost minus best (infinity when only one candidate)
   std::vector<MoveCandidate> ranked;  ///< every distinct candidate, best first (top 5)

@@ -51,11 +51,12 @@ struct SquareObservations {
 
   const SquareObservation& operator[](board::Square s) const { return squares[s.index()]; }
   SquareObservation& operator[](board::Square s) { return squares[s.index()]; }
-  /// 64 characters a8, b8, ..., h8, a7, ..., h1 (diagram order) of '.', 'w', 'b'.
+  /// 64 characters a8, b8, ..., h8, a7, ..., h1 (diagram order) of '.', 'w', 'b', and '?' for
+  /// a square of which no sample point was visible (hidden behind a nearer tall piece).
   std::string to_string() const;
   /// 8 lines "8 . b . ..." from rank 8 down, then "  a b c d e f g h".
   std::string diagram() const;
-  /// Parses the 64-character form of to_string(); confidence 1. nullopt on bad input.
+  /// Parses the 64-character form of to_string(); confidence 1 ('?': 0). nullopt on bad input.
   static std::optional<SquareObservations> parse(const std::string& text);
   /// The occupancy of a position (confidence 1).
   static SquareObservations from_position(const board::Position& position);

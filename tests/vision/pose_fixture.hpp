@@ -1,0 +1,44 @@
+#pragma once
+// Shared helpers for the perception tests: a simulated 1280x720 camera, camera poses around
+// the board, and rendering a position through the real renderer.
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "chessarm/board/geometry.hpp"
+#include "chessarm/board/position.hpp"
+#include "chessarm/vision/camera_model.hpp"
+#include "chessarm/vision/renderer.hpp"
+#include "chessarm/vision/scene.hpp"
+
+namespace chessarm::vision::testing {
+
+/// 1280x720, ~70 deg horizontal field of view, mild barrel distortion.
+inline CameraModel sim_camera(bool distortion = true) {
+  CameraModel c;
+  c.width_px = 1280;
+  c.height_px = 720;
+  c.fx = c.fy = 900.0;
+  c.cx = 639.5;
+  c.cy = 359.5;
+  if (distortion) c.distortion = {-0.08, 0.02, 0.0, 0.0, 0.0};
+  return c;
+}
+
+/// Camera above the person's side at `height_m`, `back_m` in front of the board centre, offset
+/// sideways by `side_m`, looking at the board centre.
+inline Eigen::Isometry3d camera_pose(const board::BoardGeometry& g, double height_m,
+                                     double back_m, double side_m = 0.0) {
+  const double h = 0.5 * g.outer_size_m();
+  return look_at({h + side_m, h - back_m, height_m}, {h, h, 0.0});
+}
+
+inline cv::Mat render_position(const board::Position& p, const CameraModel& cam,
+                               const Eigen::Isometry3d& X_CB, const RenderOptions& opt = {},
+                               const board::BoardGeometry& g = {}) {
+  return render(SceneDescription::from_position(p, g), cam, X_CB, opt);
+}
+
+inline board::Position fen(const char* text) { return board::Position::from_fen(text).value(); }
+
+}  // namespace chessarm::vision::testing
