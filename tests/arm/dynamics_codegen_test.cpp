@@ -139,7 +139,7 @@ TEST_CASE("Codegen graph: emitted statements name every live node once") {
   CHECK(body.find("std::cos(q[0])") != std::string::npos);
   CHECK(body.find("0.5 * t0") != std::string::npos);
   CHECK(body.find("out[0] = ") != std::string::npos);
-  CHECK(body.find("t3 = t2 + t1;") != std::string::npos);
+  CHECK(body.find("t3 = t1 + t2;") != std::string::npos);
   CHECK(body.find("t4") == std::string::npos);  // the dead cube is not emitted
   CHECK(codegen::literal(-0.1) == "(-0.10000000000000001)");
   CHECK(codegen::literal(2.0) == "2.0");
