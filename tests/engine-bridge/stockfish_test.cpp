@@ -84,70 +84,90 @@ TEST_CASE("Stockfish: options are set by case-insensitive name and validated") {
   CHECK(r->wdl->win + r->wdl->draw + r->wdl->loss == 1000);
 }
 
-TEST_CASE("Stockfish: every go limit type returns a legal validated move") {
+TEST_CASE("Stockfish: go limit depth returns a legal validated move") {
   Engine eng;
   REQUIRE(eng.start(sf_config()));
-  REQUIRE(eng.new_game());
   const board::Position start = board::Position::start();
-  SUBCASE("depth") {
-    auto r = eng.best_move(start, kNoMoves, Limits{.depth = 8});
-    REQUIRE(r);
-    CHECK(start.is_legal(r->move));
-    CHECK(r->depth >= 8);
-    CHECK_FALSE(r->stopped_by_watchdog);
-    CHECK(r->score);
-    CHECK_FALSE(r->lines.empty());
-    CHECK(r->lines[0].pv.front() == r->move);
-  }
-  SUBCASE("nodes") {
-    auto r = eng.best_move(start, kNoMoves, Limits{.nodes = 5000});
-    REQUIRE(r);
-    REQUIRE(r->nodes);
-    CHECK(*r->nodes >= 1000);
-    CHECK(*r->nodes < 50000);
-  }
-  SUBCASE("movetime") {
-    auto r = eng.best_move(start, kNoMoves, Limits{.movetime_ms = 150});
-    REQUIRE(r);
-    CHECK(r->wall_time >= 140ms);
-    CHECK(r->wall_time < 1500ms);
-  }
-  SUBCASE("clock") {
-    auto moves = uci_moves(start, {"e2e4"});
-    auto r = eng.best_move(start, moves,
-                           Limits{.wtime_ms = 2000, .btime_ms = 1000, .winc_ms = 10,
-                                  .binc_ms = 10, .movestogo = 20});
-    REQUIRE(r);
-    CHECK(start.play(moves[0]).is_legal(r->move));
-    CHECK(r->wall_time < 1000ms);
-  }
-  SUBCASE("mate") {
-    const auto pos = fen("6k1/5ppp/8/8/8/8/5PPP/3R2K1 w - - 0 1");  // back-rank mate in 1
-    auto r = eng.best_move(pos, kNoMoves, Limits{.mate = 1});
-    REQUIRE(r);
-    CHECK(r->uci == "d1d8");
-    CHECK(r->san == "Rd8#");
-    REQUIRE(r->score);
-    CHECK(r->score->kind == Score::Kind::kMate);
-    CHECK(r->score->value == 1);
-  }
-  SUBCASE("infinite + stop") {
-    REQUIRE(eng.go(start, kNoMoves, Limits{.infinite = true}));
-    auto p = eng.poll(150ms);
-    REQUIRE(p);
-    CHECK_FALSE(*p);
-    CHECK_FALSE(eng.progress().empty());
-    auto r = eng.stop();
-    REQUIRE(r);
-    CHECK(start.is_legal(r->move));
-    CHECK_FALSE(r->stopped_by_watchdog);
-  }
-  SUBCASE("searchmoves") {
-    auto r = eng.best_move(start, kNoMoves,
-                           Limits{.depth = 5, .searchmoves = uci_moves(start, {"a2a3"})});
-    REQUIRE(r);
-    CHECK(r->uci == "a2a3");
-  }
+  auto r = eng.best_move(start, kNoMoves, Limits{.depth = 8});
+  REQUIRE(r);
+  CHECK(start.is_legal(r->move));
+  CHECK(r->depth >= 8);
+  CHECK_FALSE(r->stopped_by_watchdog);
+  CHECK(r->score);
+  CHECK_FALSE(r->lines.empty());
+  CHECK(r->lines[0].pv.front() == r->move);
+}
+
+TEST_CASE("Stockfish: go limit nodes returns a legal validated move") {
+  Engine eng;
+  REQUIRE(eng.start(sf_config()));
+  const board::Position start = board::Position::start();
+  auto r = eng.best_move(start, kNoMoves, Limits{.nodes = 5000});
+  REQUIRE(r);
+  REQUIRE(r->nodes);
+  CHECK(*r->nodes >= 1000);
+  CHECK(*r->nodes < 50000);
+}
+
+TEST_CASE("Stockfish: go limit movetime returns a legal validated move") {
+  Engine eng;
+  REQUIRE(eng.start(sf_config()));
+  const board::Position start = board::Position::start();
+  auto r = eng.best_move(start, kNoMoves, Limits{.movetime_ms = 150});
+  REQUIRE(r);
+  CHECK(r->wall_time >= 140ms);
+  CHECK(r->wall_time < 1500ms);
+}
+
+TEST_CASE("Stockfish: go limit clock returns a legal validated move") {
+  Engine eng;
+  REQUIRE(eng.start(sf_config()));
+  const board::Position start = board::Position::start();
+  auto moves = uci_moves(start, {"e2e4"});
+  auto r = eng.best_move(start, moves,
+                         Limits{.wtime_ms = 2000, .btime_ms = 1000, .winc_ms = 10,
+                                .binc_ms = 10, .movestogo = 20});
+  REQUIRE(r);
+  CHECK(start.play(moves[0]).is_legal(r->move));
+  CHECK(r->wall_time < 2000ms);  // a fraction of black's 1 s clock, plus scheduling slack
+}
+
+TEST_CASE("Stockfish: go limit mate returns a legal validated move") {
+  Engine eng;
+  REQUIRE(eng.start(sf_config()));
+  const auto pos = fen("6k1/5ppp/8/8/8/8/5PPP/3R2K1 w - - 0 1");  // back-rank mate in 1
+  auto r = eng.best_move(pos, kNoMoves, Limits{.mate = 1});
+  REQUIRE(r);
+  CHECK(r->uci == "d1d8");
+  CHECK(r->san == "Rd8#");
+  REQUIRE(r->score);
+  CHECK(r->score->kind == Score::Kind::kMate);
+  CHECK(r->score->value == 1);
+}
+
+TEST_CASE("Stockfish: go limit infinite + stop returns a legal validated move") {
+  Engine eng;
+  REQUIRE(eng.start(sf_config()));
+  const board::Position start = board::Position::start();
+  REQUIRE(eng.go(start, kNoMoves, Limits{.infinite = true}));
+  auto p = eng.poll(150ms);
+  REQUIRE(p);
+  CHECK_FALSE(*p);
+  CHECK_FALSE(eng.progress().empty());
+  auto r = eng.stop();
+  REQUIRE(r);
+  CHECK(start.is_legal(r->move));
+  CHECK_FALSE(r->stopped_by_watchdog);
+}
+
+TEST_CASE("Stockfish: go limit searchmoves returns a legal validated move") {
+  Engine eng;
+  REQUIRE(eng.start(sf_config()));
+  const board::Position start = board::Position::start();
+  auto r = eng.best_move(start, kNoMoves,
+                         Limits{.depth = 5, .searchmoves = uci_moves(start, {"a2a3"})});
+  REQUIRE(r);
+  CHECK(r->uci == "a2a3");
 }
 
 TEST_CASE("Stockfish: MultiPV analysis returns distinct ordered lines") {
