@@ -6,5 +6,8 @@ chessarm_add_test(vision
     pose_test.cpp
     squares_test.cpp
     inference_test.cpp
+    camera_test.cpp
+    camera_calibration_test.cpp
+    render_test.cpp
   DEPS chessarm::vision
 )

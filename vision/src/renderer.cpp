@@ -28,7 +28,7 @@ void require(bool ok, const std::string& field, double value, const std::string&
 
 // Colours (BGR albedo, 0..1): a green-and-buff tournament board in a brown wooden frame, so
 // ivory pieces are brighter than the light squares and black pieces darker than the dark ones.
-const cv::Vec3f kLightSquare(0.58f, 0.74f, 0.82f);
+const cv::Vec3f kLightSquare(0.50f, 0.64f, 0.72f);
 const cv::Vec3f kDarkSquare(0.30f, 0.50f, 0.34f);
 const cv::Vec3f kBorder(0.16f, 0.25f, 0.36f);
 const cv::Vec3f kTagBlack(0.04f, 0.04f, 0.04f);
@@ -37,8 +37,9 @@ const cv::Vec3f kTable(0.40f, 0.42f, 0.44f);
 const cv::Vec3f kTray(0.22f, 0.22f, 0.24f);
 const cv::Vec3f kWall(0.30f, 0.30f, 0.31f);
 const cv::Vec3f kPaperGrey(0.45f, 0.47f, 0.48f);
-// Image value of albedo 1 lit head-on by the nominal light plus nominal ambient is 255.
-constexpr float kExposure = 1.0f / 1.35f;
+// Fixed exposure: albedo 1 lit head-on by the default light (0.45) plus the default ambient
+// (0.7) gives 255.
+constexpr float kExposure = 1.0f / 1.15f;
 constexpr double kTexel = 0.0005;     // board texture resolution [m]
 constexpr double kShadowRes = 0.002;  // shadow map resolution [m]
 constexpr double kShadowMargin = 0.35;
@@ -46,13 +47,14 @@ constexpr double kShadowMargin = 0.35;
 struct TagCells {
   board::TagPlacement tag;
   TagPattern pattern;
+  double cos_yaw, sin_yaw;
 };
 
 cv::Vec3f board_colour(const board::BoardGeometry& g, const std::vector<TagCells>& tags,
                        double x, double y) {
   for (const TagCells& t : tags) {
     const double dx = x - t.tag.p_BM.x, dy = y - t.tag.p_BM.y;
-    const double c = std::cos(t.tag.yaw_rad), s = std::sin(t.tag.yaw_rad);
+    const double c = t.cos_yaw, s = t.sin_yaw;
     const double mx = c * dx + s * dy, my = -s * dx + c * dy;  // in tag frame M
     const double cell = t.tag.size_m / 8.0;
     const int col = static_cast<int>(std::floor(mx / cell + 5.0));
@@ -70,8 +72,8 @@ cv::Vec3f board_colour(const board::BoardGeometry& g, const std::vector<TagCells
   return kBorder;
 }
 
-// Bilinear lookup in a CV_32FC3 texture whose texel (i, j) covers [i, i+1) x [j, j+1) * res
-// starting at (x0, y0).
+// Bilinear lookup of albedo (0..1) in a CV_8UC3 texture (albedo * 255) whose texel (i, j)
+// covers [i, i+1) x [j, j+1) * res.
 inline cv::Vec3f sample3(const cv::Mat& tex, double res, double x, double y) {
   const float fx = static_cast<float>(x / res - 0.5), fy = static_cast<float>(y / res - 0.5);
   int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
@@ -81,9 +83,13 @@ inline cv::Vec3f sample3(const cv::Mat& tex, double res, double x, double y) {
   if (j < 0) { j = 0; ay = 0; }
   if (i >= w - 1) { i = w - 2; ax = 1; }
   if (j >= h - 1) { j = h - 2; ay = 1; }
-  const cv::Vec3f* r0 = tex.ptr<cv::Vec3f>(j);
-  const cv::Vec3f* r1 = tex.ptr<cv::Vec3f>(j + 1);
-  return (r0[i] * (1 - ax) + r0[i + 1] * ax) * (1 - ay) + (r1[i] * (1 - ax) + r1[i + 1] * ax) * ay;
+  const uint8_t* r0 = tex.ptr<uint8_t>(j) + 3 * i;
+  const uint8_t* r1 = tex.ptr<uint8_t>(j + 1) + 3 * i;
+  const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
+  constexpr float k = 1.0f / 255.0f;
+  return cv::Vec3f((w00 * r0[0] + w01 * r0[3] + w10 * r1[0] + w11 * r1[3]) * k,
+                   (w00 * r0[1] + w01 * r0[4] + w10 * r1[1] + w11 * r1[4]) * k,
+                   (w00 * r0[2] + w01 * r0[5] + w10 * r1[2] + w11 * r1[5]) * k);
 }
 
 struct ShadowMap {
@@ -166,28 +172,58 @@ std::vector<Eigen::Vector3d> ChessboardTarget::corners_T() const {
 
 namespace {
 
-struct RenderCache {
-  CameraModel camera;  // the (supersampled) camera the ray cache belongs to
-  bool has_camera = false;
-  std::vector<cv::Vec2f> rays;  // undistorted normalized (x, y) per pixel
-  std::string board_key;
-  cv::Mat board_tex;  // CV_32FC3
+struct RayTable {
+  CameraModel camera;
+  std::vector<cv::Vec2f> rays;  // undistorted normalized (x, y) per pixel, row-major
+};
 
+struct RenderCache {
+  std::vector<RayTable> ray_tables;  // most recently used last, at most kMaxRayTables
+  static constexpr size_t kMaxRayTables = 3;
+  std::string board_key;
+  cv::Mat board_tex;  // CV_8UC3, albedo * 255
+
+  // Per-pixel viewing rays. Exact undistortion (CameraModel::ray) runs on a grid every
+  // kStep pixels and is interpolated bilinearly in between: the distortion model is smooth, so
+  // the interpolation error is ~(kStep/f)^2 |d''| / 8, about 1e-5 px for the sim camera.
   const std::vector<cv::Vec2f>& rays_for(const CameraModel& cam) {
-    if (has_camera && same_camera(cam, camera)) return rays;
-    camera = cam;
-    has_camera = true;
-    rays.resize(static_cast<size_t>(cam.width_px) * cam.height_px);
-    cv::parallel_for_(cv::Range(0, cam.height_px), [&](const cv::Range& r) {
-      for (int v = r.start; v < r.end; ++v) {
-        for (int u = 0; u < cam.width_px; ++u) {
-          const Eigen::Vector3d d = cam.ray({static_cast<double>(u), static_cast<double>(v)});
-          rays[static_cast<size_t>(v) * cam.width_px + u] =
-              cv::Vec2f(static_cast<float>(d.x()), static_cast<float>(d.y()));
-        }
+    for (size_t i = 0; i < ray_tables.size(); ++i) {
+      if (same_camera(ray_tables[i].camera, cam)) {
+        std::rotate(ray_tables.begin() + static_cast<long>(i),
+                    ray_tables.begin() + static_cast<long>(i) + 1, ray_tables.end());
+        return ray_tables.back().rays;
       }
-    });
-    return rays;
+    }
+    if (ray_tables.size() == kMaxRayTables) ray_tables.erase(ray_tables.begin());
+    RayTable t;
+    t.camera = cam;
+    constexpr int kStep = 8;
+    const int W = cam.width_px, H = cam.height_px;
+    const int gw = (W - 1) / kStep + 2, gh = (H - 1) / kStep + 2;
+    std::vector<Eigen::Vector2d> grid(static_cast<size_t>(gw) * gh);
+    for (int j = 0; j < gh; ++j) {
+      for (int i = 0; i < gw; ++i) {
+        const Eigen::Vector3d d = cam.ray({double(i * kStep), double(j * kStep)});
+        grid[static_cast<size_t>(j) * gw + i] = d.head<2>();
+      }
+    }
+    t.rays.resize(static_cast<size_t>(W) * H);
+    for (int v = 0; v < H; ++v) {
+      const int j = v / kStep;
+      const double b = double(v - j * kStep) / kStep;
+      for (int u = 0; u < W; ++u) {
+        const int i = u / kStep;
+        const double a = double(u - i * kStep) / kStep;
+        const Eigen::Vector2d* g0 = &grid[static_cast<size_t>(j) * gw + i];
+        const Eigen::Vector2d* g1 = g0 + gw;
+        const Eigen::Vector2d r =
+            (g0[0] * (1 - a) + g0[1] * a) * (1 - b) + (g1[0] * (1 - a) + g1[1] * a) * b;
+        t.rays[static_cast<size_t>(v) * W + u] =
+            cv::Vec2f(static_cast<float>(r.x()), static_cast<float>(r.y()));
+      }
+    }
+    ray_tables.push_back(std::move(t));
+    return ray_tables.back().rays;
   }
 
   const cv::Mat& texture_for(const board::BoardGeometry& g) {
@@ -198,13 +234,15 @@ struct RenderCache {
                                   ": the renderer draws tag36h11 only");
     }
     std::vector<TagCells> tags;
-    for (const auto& t : g.tags) tags.push_back({t, tag36h11_pattern(t.id)});
+    for (const auto& t : g.tags) {
+      tags.push_back({t, tag36h11_pattern(t.id), std::cos(t.yaw_rad), std::sin(t.yaw_rad)});
+    }
     const double L = g.outer_size_m();
     const int n = static_cast<int>(std::ceil(L / kTexel));
-    cv::Mat tex(n, n, CV_32FC3);
+    cv::Mat tex(n, n, CV_8UC3);
     cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
       for (int j = r.start; j < r.end; ++j) {
-        cv::Vec3f* row = tex.ptr<cv::Vec3f>(j);
+        cv::Vec3b* row = tex.ptr<cv::Vec3b>(j);
         for (int i = 0; i < n; ++i) {
           cv::Vec3f acc(0, 0, 0);
           for (int s = 0; s < 4; ++s) {  // 2 x 2 supersampling inside the texel
@@ -212,7 +250,9 @@ struct RenderCache {
             const double y = (j + 0.25 + 0.5 * (s >> 1)) * kTexel;
             acc += board_colour(g, tags, x, y);
           }
-          row[i] = acc * 0.25f;
+          row[i] = cv::Vec3b(cv::saturate_cast<uint8_t>(acc[0] * 63.75f),
+                             cv::saturate_cast<uint8_t>(acc[1] * 63.75f),
+                             cv::saturate_cast<uint8_t>(acc[2] * 63.75f));
         }
       }
     });
@@ -226,29 +266,48 @@ struct RenderCache {
       cv::resize(img, img, camera_out.size(), 0, 0, cv::INTER_AREA);
     }
     if (o.blur_sigma_px > 0.0) cv::GaussianBlur(img, img, cv::Size(0, 0), o.blur_sigma_px);
-    if (o.gradient > 0.0) {
-      const int w = img.cols;
-      std::vector<float> gain(w);
-      for (int u = 0; u < w; ++u) {
-        gain[u] = static_cast<float>(1.0 + o.gradient * (2.0 * (u + 0.5) / w - 1.0));
-      }
-      for (int v = 0; v < img.rows; ++v) {
-        cv::Vec3f* row = img.ptr<cv::Vec3f>(v);
-        for (int u = 0; u < w; ++u) row[u] *= gain[u];
-      }
+    const int w = img.cols;
+    std::vector<float> gain(w, 255.0f);
+    for (int u = 0; u < w; ++u) {
+      gain[u] = static_cast<float>(255.0 * (1.0 + o.gradient * (2.0 * (u + 0.5) / w - 1.0)));
     }
-    cv::Mat out;
+    // Sensor noise: each row adds a window of a fixed pool of standard normal samples
+    // (generated once with a fixed seed), starting at an offset drawn from cv::RNG(seed) --
+    // per-pixel i.i.d. N(0, sigma^2) for practical purposes at a fraction of the cost of
+    // drawing 3 normals per pixel.
+    const std::vector<float>& pool = noise_pool();
+    std::vector<int> offsets(img.rows, 0);
     if (o.noise_sigma > 0.0) {
-      img.convertTo(img, CV_32FC3, 255.0);
-      cv::Mat noise(img.size(), CV_32FC3);
       cv::RNG rng(o.seed);
-      rng.fill(noise, cv::RNG::NORMAL, 0.0, o.noise_sigma);
-      img += noise;
-      img.convertTo(out, CV_8UC3);
-    } else {
-      img.convertTo(out, CV_8UC3, 255.0);
+      const int span = static_cast<int>(pool.size()) - 3 * w;
+      for (int& off : offsets) off = static_cast<int>(rng.uniform(0, span));
+    }
+    const float sigma = static_cast<float>(o.noise_sigma);
+    cv::Mat out(img.size(), CV_8UC3);
+    for (int v = 0; v < img.rows; ++v) {
+      const float* in = img.ptr<float>(v);
+      uint8_t* dst = out.ptr<uint8_t>(v);
+      const float* nz = pool.data() + offsets[v];
+      for (int u = 0; u < w; ++u) {
+        for (int c = 0; c < 3; ++c) {
+          const int i = 3 * u + c;
+          const float val = in[i] * gain[u] + sigma * nz[i];
+          dst[i] = cv::saturate_cast<uint8_t>(val);
+        }
+      }
     }
     return out;
+  }
+
+  static const std::vector<float>& noise_pool() {
+    static const std::vector<float> pool = [] {
+      std::vector<float> p(1 << 20);
+      cv::RNG rng(0x5eed);
+      cv::Mat m(1, static_cast<int>(p.size()), CV_32F, p.data());
+      rng.fill(m, cv::RNG::NORMAL, 0.0, 1.0);
+      return p;
+    }();
+    return pool;
   }
 };
 

@@ -229,7 +229,7 @@ Solid make_piece(const PhysicalPiece& p, const board::PieceDimensions& dims) {
       break;
   }
   const bool white = p.piece.color == board::Color::kWhite;
-  s.albedo = white ? std::array<float, 3>{0.80f, 0.89f, 0.94f}   // ivory (BGR)
+  s.albedo = white ? std::array<float, 3>{0.86f, 0.93f, 0.97f}   // ivory (BGR)
                    : std::array<float, 3>{0.075f, 0.07f, 0.07f};  // black lacquer
   s.specular = white ? 0.15f : 0.35f;
   s.shininess = white ? 12.0f : 40.0f;

@@ -24,9 +24,12 @@ namespace chessarm::vision {
 /// Lighting, optics and sensor parameters of one render. validate() names bad fields.
 struct RenderOptions {
   /// Direction toward the light in B (need not be unit; z must be > 0, light from above).
-  Eigen::Vector3d light_dir_B{-0.3, -0.4, 1.0};
-  double light_intensity = 1.0;  ///< directional light scale, >= 0 (1 = nominal exposure)
-  double ambient = 0.35;         ///< ambient light scale, >= 0
+  /// Default: above and a little behind the person (the camera side), slightly left.
+  Eigen::Vector3d light_dir_B{-0.2, -0.6, 1.0};
+  /// Directional light strength, >= 0. A surface of albedo a with normal n shows
+  /// 255 a (ambient + light_intensity max(0, n.l)) / 1.15 (fixed exposure; saturates).
+  double light_intensity = 0.45;
+  double ambient = 0.7;  ///< ambient (sky) light strength, >= 0
   /// Brightness gradient across the image (a lamp off to one side): gain varies linearly
   /// from (1 - g) at the left edge to (1 + g) at the right edge. 0 <= g < 1.
   double gradient = 0.0;
