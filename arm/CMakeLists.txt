@@ -9,6 +9,16 @@ set(ARM_MODEL_SOURCES
   src/ik_numeric.cpp
 )
 set(ARM_DRIVER_SOURCES
+  src/driver/ar4_params.cpp
+  src/driver/wire.cpp
+  src/driver/serial_transport.cpp
+  src/driver/arm_driver.cpp
+  src/driver/ros_driver.cpp
+  src/driver/annin_driver.cpp
+  src/driver/gripper.cpp
+  src/driver/emulator.cpp
+  src/driver/emulator_ros.cpp
+  src/driver/emulator_annin.cpp
 )
 chessarm_add_module(arm
   SOURCES ${ARM_MODEL_SOURCES} ${ARM_DRIVER_SOURCES}

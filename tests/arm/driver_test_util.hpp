@@ -1,0 +1,42 @@
+#pragma once
+// Shared helpers for the driver <-> emulator tests (real ptys, real threads).
+#include <Eigen/Core>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "chessarm/arm/driver/arm_driver.hpp"
+#include "chessarm/arm/driver/firmware_emulator.hpp"
+
+namespace chessarm::arm::driver::test {
+
+inline constexpr double kDeg = std::numbers::pi / 180.0;
+
+inline Eigen::VectorXd deg(double a, double b, double c, double d, double e, double f) {
+  Eigen::VectorXd q(6);
+  q << a, b, c, d, e, f;
+  return q * kDeg;
+}
+
+struct Rig {
+  std::unique_ptr<FirmwareEmulator> emu;
+  std::unique_ptr<ArmDriver> arm;
+};
+
+/// An emulator and a driver of the same protocol, connected (check `status`).
+inline Rig make_rig(EmulatorOptions eo, Status<DriverError>* status = nullptr,
+                    ConnectOptions co = {}) {
+  Rig r;
+  r.emu = std::make_unique<FirmwareEmulator>(eo);
+  r.arm = make_arm_driver(eo.protocol);
+  co.model = eo.model;
+  co.time_scale = eo.time_scale;
+  auto s = r.arm->connect(r.emu->device_path(), co);
+  if (status) *status = s;
+  return r;
+}
+
+inline const char* kZeroMv =
+    "MVA0.000000B0.000000C0.000000D0.000000E0.000000F0.000000";
+
+}  // namespace chessarm::arm::driver::test
