@@ -88,6 +88,17 @@ DynParams build(const RobotModel& model) {
       J.pc = arr3(-(R0 * Kc * r));
       J.ps = arr3(-(R0 * Ks * r));
       J.pk = arr3(p0 + R0 * (r - wwT * r));
+      // The point on the axis used to split the origin offset (dynamics_impl.hpp, rne): the
+      // origin of L_i or of L_{i-1} when on the axis (then rc or rp is zero), else r.
+      Eigen::Vector3d r_axis = r;
+      const Eigen::Vector3d o_prev = -(R0.transpose() * p0);
+      if (r.norm() < 1e-12) {
+        r_axis.setZero();
+      } else if ((o_prev - r).cross(w).norm() < 1e-12) {
+        r_axis = o_prev;
+      }
+      J.rp = arr3(R0 * r_axis + p0);
+      J.rc = arr3(-r_axis);
     } else {
       if (w.norm() > 1e-12 || std::abs(v.norm() - 1.0) > 1e-9) {
         throw std::invalid_argument(joint + ": a prismatic axis must be (0, unit v)");

@@ -30,6 +30,8 @@ struct JointConst {
   std::array<double, 3> pc{}, ps{}, pk{};  ///< p(q) = pc cos q + ps sin q + pk (revolute)
   std::array<double, 3> pq{};              ///< prismatic: p(q) = pk + pq q, R = Rk
   std::array<double, 6> A{};               ///< joint screw in its link frame (omega, v)
+  /// Revolute: a point r on the joint axis, as rp in L_{i-1} and as rc = o_i - r in L_i.
+  std::array<double, 3> rp{}, rc{};
 };
 
 /// Inertia of link i about the origin of L_i, in L_i: mass m, first moment h = m p_LC and the
@@ -108,81 +110,99 @@ inline void inertia_times(const LinkConst& L, const V3<T>& w, const V3<T>& v, V3
   lin = {T(L.m) * v[0] - hw[0], T(L.m) * v[1] - hw[1], T(L.m) * v[2] - hw[2]};
 }
 
-/// Recursive Newton–Euler inverse dynamics (Lynch & Park eqs. 8.50–8.53):
+/// Recursive Newton–Euler inverse dynamics:
 ///   tau = M(q) qdd + c(q, qd) + g(q) + J^T(q) F_tip.
 /// `g_R` gravity in R [m/s^2] (the base is given the acceleration -g), `wrench_E` the wrench
 /// (moment [N m], force [N]) the flange exerts on the environment, in E, or nullptr.
+///
+/// Written in the Luh–Walker–Paul form (Luh, Walker & Paul, "On-line computational scheme for
+/// mechanical manipulators", ASME J. Dyn. Sys. 102, 1980; Craig, "Introduction to Robotics",
+/// 3rd ed., §6.5): angular velocity/acceleration and the classical linear acceleration a of
+/// each link-frame origin, no linear velocities. It is equal to Lynch & Park's spatial RNE
+/// (eqs. 8.50–8.53) but needs fewer operations. The offset between frame origins is split at
+/// a point r on the joint axis (fixed in both links): rp = r in L_{i-1}, rc = o_i - r in L_i,
+/// both constant, so
+///   a_r = a_{i-1} + wd_{i-1} x rp + w_{i-1} x (w_{i-1} x rp)
+///   a_i = R^T a_r + wd_i x rc + w_i x (w_i x rc),
+/// and for DH- or URDF-style frames one of rp, rc is zero and folds away.
 template <class T>
 void rne(const DynParams& P, const T* q, const T* qd, const T* qdd, const T* g_R,
          const T* wrench_E, T* tau) {
   const int n = P.n;
   std::array<Tf<T>, kDynMaxDof + 1> X;  // X[i] = X_{L_{i-1} L_i}, 1-based
-  std::array<V3<T>, kDynMaxDof + 1> w, v, wd, vd;
+  std::array<V3<T>, kDynMaxDof + 1> w, wd, a;
   w[0] = {T(0.0), T(0.0), T(0.0)};
-  v[0] = w[0];
   wd[0] = w[0];
-  vd[0] = {-g_R[0], -g_R[1], -g_R[2]};
+  a[0] = {-g_R[0], -g_R[1], -g_R[2]};
+  const auto mad = [](const V3<T>& x, const V3<T>& y, const T& k) {  // x + y k
+    return V3<T>{x[0] + y[0] * k, x[1] + y[1] * k, x[2] + y[2] * k};
+  };
+  // a + wd x r + w x (w x r)
+  const auto shift = [](const V3<T>& acc, const V3<T>& wv, const V3<T>& wdv, const V3<T>& r) {
+    return add3(add3(acc, cross(wdv, r)), cross(wv, cross(wv, r)));
+  };
   for (int i = 1; i <= n; ++i) {
     const JointConst& J = P.joints[static_cast<std::size_t>(i - 1)];
     X[i] = joint_transform(J, q[i - 1]);
     const auto& R = X[i].R;
-    const auto& p = X[i].p;
-    const V3<T> Aw = c3<T>({J.A[0], J.A[1], J.A[2]});
-    const V3<T> Av = c3<T>({J.A[3], J.A[4], J.A[5]});
-    // Twist of the parent, moved into L_i: (R^T w, R^T (v + w x p)).
-    V3<T> wi = mul3t(R, w[i - 1]);
-    V3<T> vi = mul3t(R, add3(v[i - 1], cross(w[i - 1], p)));
-    V3<T> wdi = mul3t(R, wd[i - 1]);
-    V3<T> vdi = mul3t(R, add3(vd[i - 1], cross(wd[i - 1], p)));
     const T qdi = qd[i - 1];
     const T qddi = qdd[i - 1];
-    for (int k = 0; k < 3; ++k) {
-      wi[k] = wi[k] + Aw[k] * qdi;
-      vi[k] = vi[k] + Av[k] * qdi;
+    const V3<T> w_in = mul3t(R, w[i - 1]);  // parent's angular velocity in L_i
+    const V3<T> wd_in = mul3t(R, wd[i - 1]);
+    if (J.revolute) {
+      const V3<T> Aw = c3<T>({J.A[0], J.A[1], J.A[2]});
+      w[i] = mad(w_in, Aw, qdi);
+      wd[i] = mad(mad(wd_in, cross(w_in, Aw), qdi), Aw, qddi);
+      const V3<T> a_r = shift(a[i - 1], w[i - 1], wd[i - 1], c3<T>(J.rp));
+      a[i] = shift(mul3t(R, a_r), w[i], wd[i], c3<T>(J.rc));
+    } else {
+      // Prismatic: p(q) = pk + pq q in L_{i-1}; Coriolis 2 w x pq qd and pq qdd (Craig 6.47).
+      w[i] = w_in;
+      wd[i] = wd_in;
+      const V3<T>& p = X[i].p;
+      const V3<T> pq = c3<T>(J.pq);
+      V3<T> a_p = shift(a[i - 1], w[i - 1], wd[i - 1], p);
+      a_p = mad(mad(a_p, cross(w[i - 1], pq), T(2.0) * qdi), pq, qddi);
+      a[i] = mul3t(R, a_p);
     }
-    // ad_{V_i}(A_i) qd_i = (w x Aw, w x Av + v x Aw) qd_i.
-    const V3<T> a1 = cross(wi, Aw);
-    const V3<T> a2 = add3(cross(wi, Av), cross(vi, Aw));
-    for (int k = 0; k < 3; ++k) {
-      wdi[k] = wdi[k] + a1[k] * qdi + Aw[k] * qddi;
-      vdi[k] = vdi[k] + a2[k] * qdi + Av[k] * qddi;
-    }
-    w[i] = wi;
-    v[i] = vi;
-    wd[i] = wdi;
-    vd[i] = vdi;
   }
-  // Backward pass. F starts as the tip wrench moved from E into L_n.
-  V3<T> fm{T(0.0), T(0.0), T(0.0)}, ff{T(0.0), T(0.0), T(0.0)};
+  // Backward pass: force f and moment n (about the origin of L_i) that link i-1 exerts on
+  // link i. They start as the tip wrench moved from E into L_n.
+  V3<T> nm{T(0.0), T(0.0), T(0.0)}, ff{T(0.0), T(0.0), T(0.0)};
   if (wrench_E != nullptr) {
     const V3<T> m_E{wrench_E[0], wrench_E[1], wrench_E[2]};
     const V3<T> f_E{wrench_E[3], wrench_E[4], wrench_E[5]};
     ff = mul3(P.R_nE, f_E);
-    fm = add3(mul3(P.R_nE, m_E), cross(c3<T>(P.p_nE), ff));
+    nm = add3(mul3(P.R_nE, m_E), cross(c3<T>(P.p_nE), ff));
   }
   for (int i = n; i >= 1; --i) {
     const LinkConst& L = P.links[static_cast<std::size_t>(i - 1)];
     if (i < n) {
-      // Child wrench into L_i through X_{L_i L_{i+1}} = (R, p): (R m + p x R f, R f).
+      // Child wrench into L_i through X_{L_i L_{i+1}} = (R, p):
+      //   f = R f_c,  n = R (n_c + rc x f_c) + rp x f   (p = rp + R rc for revolute joints).
+      const JointConst& Jc = P.joints[static_cast<std::size_t>(i)];
       const auto& R = X[i + 1].R;
-      const auto& p = X[i + 1].p;
-      const V3<T> Rf = mul3(R, ff);
-      fm = add3(mul3(R, fm), cross(p, Rf));
-      ff = Rf;
+      if (Jc.revolute) {
+        const V3<T> n_c = add3(nm, cross(c3<T>(Jc.rc), ff));
+        ff = mul3(R, ff);
+        nm = add3(mul3(R, n_c), cross(c3<T>(Jc.rp), ff));
+      } else {
+        ff = mul3(R, ff);
+        nm = add3(mul3(R, nm), cross(X[i + 1].p, ff));
+      }
     }
-    V3<T> Ga, Gl, Pa, Pl;
-    inertia_times(L, wd[i], vd[i], Ga, Gl);
-    inertia_times(L, w[i], v[i], Pa, Pl);
-    // - ad^T_V (G V) = (w x Pa + v x Pl, w x Pl).
-    const V3<T> b1 = add3(cross(w[i], Pa), cross(v[i], Pl));
-    const V3<T> b2 = cross(w[i], Pl);
-    for (int k = 0; k < 3; ++k) {
-      fm[k] = fm[k] + Ga[k] + b1[k];
-      ff[k] = ff[k] + Gl[k] + b2[k];
-    }
+    // Newton–Euler of link i about its frame origin, with h = m c and I_o:
+    //   f = m a + wd x h + w x (w x h),   n = I_o wd + w x (I_o w) + h x a.
+    const V3<T> h = c3<T>(L.h);
+    const T m = T(L.m);
+    const V3<T> fb = add3(add3(V3<T>{m * a[i][0], m * a[i][1], m * a[i][2]}, cross(wd[i], h)),
+                          cross(w[i], cross(w[i], h)));
+    const V3<T> nb = add3(add3(mul3(L.Io, wd[i]), cross(w[i], mul3(L.Io, w[i]))), cross(h, a[i]));
+    ff = add3(ff, fb);
+    nm = add3(nm, nb);
     const JointConst& J = P.joints[static_cast<std::size_t>(i - 1)];
     T t = T(0.0);
-    for (int k = 0; k < 3; ++k) t = t + fm[k] * T(J.A[k]) + ff[k] * T(J.A[k + 3]);
+    for (int k = 0; k < 3; ++k) t = t + nm[k] * T(J.A[k]) + ff[k] * T(J.A[k + 3]);
     tau[i - 1] = t;
   }
 }
