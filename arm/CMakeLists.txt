@@ -20,8 +20,17 @@ set(ARM_DRIVER_SOURCES
   src/driver/emulator_ros.cpp
   src/driver/emulator_annin.cpp
 )
+# Dynamics and computed-torque controller (arm-dyn; docs/arm_dynamics.md).
+set(ARM_DYN_SOURCES
+  src/dynamics.cpp
+  src/controller.cpp
+)
 chessarm_add_module(arm
-  SOURCES ${ARM_MODEL_SOURCES} ${ARM_DRIVER_SOURCES}
+  SOURCES ${ARM_MODEL_SOURCES} ${ARM_DYN_SOURCES} ${ARM_DRIVER_SOURCES}
   PUBLIC_DEPS chessarm::common Eigen3::Eigen Threads::Threads
   PRIVATE_DEPS urdfdom::urdfdom_model
 )
+
+# Dynamics code generator (arm-dyn): expression graph + emitter (internal library), the
+# build-time program, and chessarm::arm_generated with the AR4 functions it writes.
+include(codegen/ChessarmCodegen.cmake)
