@@ -1,3 +1,4 @@
 chessarm_add_test(app SOURCES
   record_test.cpp
+  board_cli_test.cpp
   DEPS chessarm_app)
