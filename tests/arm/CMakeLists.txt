@@ -13,6 +13,9 @@ chessarm_add_test(arm
     dynamics_codegen_test.cpp
     dynamics_controller_test.cpp
     dynamics_kdl.cpp
+    kinematics_model_test.cpp
+    kinematics_fk_test.cpp
+    kinematics_ik_test.cpp
     ${_dyn_arm7_cpp} ${_dyn_arm7_hpp}
   DEPS chessarm::arm chessarm::arm_generated chessarm_arm_codegen orocos-kdl urdfdom::urdfdom_model
 )

@@ -30,8 +30,11 @@ using IkError = Error<IkErrorCode>;
 /// Which target frame the pose names.
 enum class IkTarget { kTool, kFlange };
 
-/// Labels of an OPW branch (Brandstötter et al. 2014): shoulder front/back (theta1 toward the
-/// wrist centre or 180 deg away), elbow up/down, wrist flipped (theta5 < 0) or not.
+/// Labels of an OPW branch (Brandstötter et al. 2014). Shoulder front: J1 turns the arm toward
+/// the wrist centre (back: 180 deg away, reaching over). Elbow up: the upper arm is turned from
+/// the shoulder-wrist line away from the reach direction, so the elbow lies above that line
+/// whenever the wrist centre is on the reaching side of J2 (elbow down: below). Wrist flipped:
+/// OPW theta5 < 0 (for the AR4 in Annin's convention: q5 < 0).
 struct IkBranchLabel {
   bool shoulder_back = false;
   bool elbow_down = false;
