@@ -7,5 +7,5 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(chessarm REQUIRED)
 
-add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE chessarm::board)
+add_executable(consumer main.cpp arm_generated.cpp)
+target_link_libraries(consumer PRIVATE chessarm::board chessarm::arm_generated)

@@ -5,6 +5,8 @@
 #include <chessarm/board/position.hpp>
 #include <cstdio>
 
+int check_arm_generated();  // arm_generated.cpp
+
 int main() {
   using namespace chessarm::board;
   const Position start = Position::start();
@@ -13,8 +15,10 @@ int main() {
   const BoardGeometry geometry;
   geometry.validate();
   const Point3 p = geometry.p_BS(*Square::parse("e4"));
-  std::printf("chessarm::board from the install tree: perft(3) = %llu, e4 = %s, p_BS(e4) = "
-              "(%.4f, %.4f) m\n",
-              static_cast<unsigned long long>(nodes), e4 ? to_uci(*e4).c_str() : "?", p.x, p.y);
-  return nodes == 8902 && e4 && to_uci(*e4) == "e2e4" ? 0 : 1;
+  std::printf(
+      "chessarm::board from the install tree: perft(3) = %llu, e4 = %s, p_BS(e4) = "
+      "(%.4f, %.4f) m\n",
+      static_cast<unsigned long long>(nodes), e4 ? to_uci(*e4).c_str() : "?", p.x, p.y);
+  const int arm = check_arm_generated();
+  return nodes == 8902 && e4 && to_uci(*e4) == "e2e4" && arm == 0 ? 0 : 1;
 }
