@@ -614,7 +614,9 @@ void Engine::handle_search_line(const std::string& line) {
     if (!info->score) info->score = slot.score;
     slot = std::move(*info);
   } else if (rest.starts_with("bestmove")) {
-    auto bm = parse_bestmove(line);
+    const auto tok = tokenize(rest);
+    if (tok.front() != "bestmove") return;  // "bestmovefoo": junk
+    auto bm = parse_bestmove(rest);
     bestmove_ = bm ? *bm : BestMove{"", std::nullopt};
   }
   // Anything else (banners, junk, `info string` variants) is ignored.
@@ -722,6 +724,10 @@ Expected<SearchResult, EngineError> Engine::wait() {
     return fail(E::kBusy, "wait() while pondering: call ponderhit() or stop() first");
   }
   if (state_ != State::kSearching) return fail(E::kBusy, "wait() without a running search");
+  if (search_deadline_ == Deadline::max() && !bestmove_) {
+    return fail(E::kBusy, "wait() on 'go infinite' without Limits::watchdog would never return; "
+                          "call stop()");
+  }
   auto done = pump(Deadline::max());
   if (!done) return Unexpected(done.error());
   return finish();

@@ -13,8 +13,12 @@ chessarm_add_test(engine
     process_test.cpp
     fault_test.cpp
     stockfish_test.cpp
+    cli_test.cpp
   DEPS chessarm::engine chessarm::board
 )
 target_compile_definitions(test_engine PRIVATE
-  CHESSARM_FAULT_ENGINE="$<TARGET_FILE:chessarm_fault_engine>")
+  CHESSARM_FAULT_ENGINE="$<TARGET_FILE:chessarm_fault_engine>"
+  CHESSARM_CLI="$<TARGET_FILE:chessarm>")
+# cli_test.cpp runs the chessarm binary: it is built by the normal full build; it is not a
+# build dependency so that this module's tests can be built while the app is being worked on.
 add_dependencies(test_engine chessarm_fault_engine)

@@ -1,6 +1,6 @@
 // A deliberately misbehaving UCI engine for the bridge's fault tests (issue 3).
 //
-//   fault_engine MODE [ARG]
+//   fault_engine MODE [ARG]     (or FAULT_ENGINE_MODE / FAULT_ENGINE_ARG in the environment)
 //
 // It knows no chess: every legal-looking answer is "e2e4", so tests use the start position.
 // Modes:
@@ -77,8 +77,12 @@ void handshake(const std::string& mode) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string mode = argc > 1 ? argv[1] : "ok";
-  const std::string arg = argc > 2 ? argv[2] : "";
+  // Mode and argument from argv, else from $FAULT_ENGINE_MODE / $FAULT_ENGINE_ARG (for runs
+  // through `chessarm engine --engine PATH`, which passes no arguments).
+  const char* env_mode = std::getenv("FAULT_ENGINE_MODE");
+  const char* env_arg = std::getenv("FAULT_ENGINE_ARG");
+  const std::string mode = argc > 1 ? argv[1] : (env_mode ? env_mode : "ok");
+  const std::string arg = argc > 2 ? argv[2] : (env_arg ? env_arg : "");
   std::atomic<bool> stop_requested{false};
   bool pondering = false;
   const std::string ponder_answer = arg.empty() ? "e2e4" : arg;
@@ -163,6 +167,7 @@ int main(int argc, char** argv) {
         say("\xff\xfe\xfd");
         say("random text from the engine");
         say("info string this is a string with pv and score words");
+        say("bestmoves are overrated");
         say("bestmove    e2e4    ponder   e7e5  \r");
       } else if (mode == "bestmove") {
         say("info depth 1 score cp 0 pv " + arg);

@@ -416,6 +416,7 @@ TEST_CASE("Fault: only one search at a time; options wait until idle") {
   REQUIRE(p);
   CHECK_FALSE(*p);
   CHECK_FALSE(eng.progress().empty());
+  CHECK(eng.wait().error().message.find("would never return") != std::string::npos);
   auto r = eng.stop();
   REQUIRE(r);
   CHECK(r->uci == "e2e4");
