@@ -4,11 +4,13 @@ add_library(chessarm_app STATIC
   src/commands/commands.cpp
   src/commands/perft.cpp
   src/commands/pgn.cpp
+  src/commands/vision.cpp
+  src/commands/replay.cpp
   src/commands/engine.cpp
   src/game/record.cpp
 )
 target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine nlohmann_json::nlohmann_json)
+target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine chessarm::vision nlohmann_json::nlohmann_json)
 target_compile_definitions(chessarm_app PRIVATE CHESSARM_VERSION="${PROJECT_VERSION}"
   CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chessarm_target_flags(chessarm_app)

@@ -13,6 +13,9 @@ chessarm_add_module(vision
     src/squares.cpp
     src/stability.cpp
     src/move_inference.cpp
+    src/game_reader.cpp
+    src/replay.cpp
+    src/accuracy.cpp
   PUBLIC_DEPS chessarm::board chessarm::common Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE_DEPS apriltag::apriltag apriltag::apriltag-utils
 )

@@ -153,7 +153,6 @@ TEST_CASE("Stability: agreeing frames without motion are stable; motion and disa
   CHECK(f.reason().find("motion in 5.0 %") != std::string::npos);
   CHECK_FALSE(f.stable());
   CHECK(f.push(b, 0.0) == StabilityState::kMotion);  // the moving frame is still in the window
-  CHECK(f.push(b, 0.0) == StabilityState::kMotion);
   CHECK(f.push(b, 0.0) == StabilityState::kStable);
   auto c = b;
   c.squares[20].confidence = 0.1;

@@ -76,7 +76,10 @@ StabilityState StabilityFilter::push(const SquareObservations& obs, double motio
     frames_.pop_front();
     motion_.pop_front();
   }
-  for (double m : motion_) {
+  // The oldest frame's motion was measured against a frame outside the window: skip it, so
+  // `window` frames with no motion between any two of them are enough.
+  for (size_t k = frames_.size() < window ? 0 : 1; k < motion_.size(); ++k) {
+    const double m = motion_[k];
     if (m > options_.max_motion) {
       state_ = StabilityState::kMotion;
       char buf[96];

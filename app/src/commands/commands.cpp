@@ -12,6 +12,8 @@ const std::vector<Command>& commands() {
        run_pgn},
       {"engine", "run a UCI engine: bestmove, analyse (MultiPV), info (id and options)",
        run_engine},
+      {"vision", "board pose from AprilTags, square reading, move from two images", run_vision},
+      {"replay", "read a recorded game (frames + manifest) into moves and PGN", run_replay},
   };
   return table;
 }

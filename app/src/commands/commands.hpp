@@ -23,6 +23,8 @@ int run_version(const Args& args);
 int run_perft(const Args& args);
 int run_pgn(const Args& args);
 int run_engine(const Args& args);
+int run_vision(const Args& args);
+int run_replay(const Args& args);
 // (one declaration per subcommand; keep in the order of commands.cpp)
 
 }  // namespace chessarm::app

@@ -1,0 +1,152 @@
+// chessarm replay DIR: recorded frames -> moves and PGN; --record renders such a folder.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "chessarm/board/position.hpp"
+#include "chessarm/vision/replay.hpp"
+#include "chessarm/vision/scene.hpp"
+#include "cli/args.hpp"
+#include "commands/commands.hpp"
+
+namespace chessarm::app {
+namespace {
+
+// A relative path that does not exist here is looked up in the source tree (assets/...).
+std::string data_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
+  const fs::path p = fs::path(CHESSARM_SOURCE_DIR) / path;
+  return fs::exists(p) ? p.string() : path;
+}
+
+int record(const cli::ArgParser& p) {
+  const std::string dir = *p.get("DIR");
+  vision::RecordOptions o;
+  auto cam = vision::CameraModel::load(data_path(p.get_or("camera", "")));
+  if (!cam) {
+    std::fprintf(stderr, "error: replay --record: %s\n", cam.error().message.c_str());
+    return 2;
+  }
+  o.camera = *cam;
+  const double L = o.geometry.outer_size_m();
+  const double h = p.get_double("camera-height").value_or(0.70);
+  const double back = p.get_double("camera-back").value_or(0.20);
+  const double side = p.get_double("camera-side").value_or(0.0);
+  o.X_CB = vision::look_at({L / 2 + side, L / 2 - back, h}, {L / 2, L / 2, 0});
+  o.render.light_intensity = p.get_double("light").value_or(1.0);
+  o.render.ambient = p.get_double("ambient").value_or(0.35);
+  o.render.gradient = p.get_double("gradient").value_or(0.0);
+  o.render.noise_sigma = p.get_double("noise").value_or(2.0);
+  o.render.blur_sigma_px = p.get_double("blur").value_or(0.0);
+  o.render.seed = static_cast<uint64_t>(p.get_int("seed").value_or(1));
+  if (p.has("light-dir")) {
+    const auto parts = cli::split(*p.get("light-dir"), ',');
+    if (parts.size() != 3) throw cli::UsageError("replay: --light-dir needs x,y,z");
+    o.render.light_dir_B = {std::stod(parts[0]), std::stod(parts[1]), std::stod(parts[2])};
+  }
+  o.render.validate();
+  o.hand_every = static_cast<int>(p.get_int("hand-every").value_or(0));
+  o.jpeg_quality = static_cast<int>(p.get_int("jpeg").value_or(85));
+  o.placement_jitter_m = p.get_double("jitter-mm").value_or(0.0) / 1000.0;
+  o.quad_decimate = p.get_double("decimate").value_or(2.0);
+  o.name = p.get_or("name", dir);
+  auto start = board::Position::from_fen(p.get_or("fen", board::Position::start().to_fen()));
+  if (!start) {
+    std::fprintf(stderr, "error: replay --record: --fen: %s\n", start.error().message.c_str());
+    return 2;
+  }
+  auto st = vision::record_game(dir, *start, p.get_all("moves"), o);
+  if (!st) {
+    std::fprintf(stderr, "error: replay --record: %s\n", st.error().message.c_str());
+    return 1;
+  }
+  std::printf("recorded %zu moves into %s\n", p.get_all("moves").size(), dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int run_replay(const Args& args) {
+  cli::ArgParser p("replay",
+                   "read a recorded game (a folder of frames + manifest.yaml): print each move "
+                   "and write the PGN; stops with the reason at a frame it cannot read");
+  p.positional("DIR", "replay folder")
+      .option("pgn", "OUT.pgn", "PGN output file (default DIR/game.pgn; '-' = stdout only)")
+      .flag("json", "print one JSON object (moves, stop, pgn)")
+      .flag("record", "render a new replay folder DIR instead (options below)")
+      .option("camera", "CAM.yaml", "--record: camera model", "assets/cameras/sim_1280x720.yaml")
+      .list("moves", "UCI...", "--record: the moves to play")
+      .option("fen", "FEN", "--record: start position")
+      .option("camera-height", "M", "--record: camera height above the board [m]", "0.70")
+      .option("camera-back", "M", "--record: camera offset toward the person [m]", "0.20")
+      .option("camera-side", "M", "--record: sideways camera offset [m]", "0")
+      .option("light", "I", "--record: light intensity", "1.0")
+      .option("ambient", "A", "--record: ambient light", "0.35")
+      .option("gradient", "G", "--record: brightness gradient across the image", "0")
+      .option("light-dir", "x,y,z", "--record: direction toward the light in B")
+      .option("noise", "SIGMA", "--record: sensor noise [grey levels]", "2")
+      .option("blur", "SIGMA", "--record: optical blur [px]", "0")
+      .option("seed", "N", "--record: noise seed", "1")
+      .option("hand-every", "N", "--record: a hand frame before every N-th ply", "0")
+      .option("jitter-mm", "MM", "--record: random off-centre placement of the pieces", "0")
+      .option("decimate", "F", "--record: AprilTag decimation stored in the manifest", "2")
+      .option("jpeg", "Q", "--record: JPEG quality (0 = PNG)", "85")
+      .option("name", "TEXT", "--record: name in the manifest");
+  p.parse(args);
+  if (p.has("record")) return record(p);
+
+  const std::string dir = *p.get("DIR");
+  const bool json = p.has("json");
+  auto r = vision::replay(dir, [&](const vision::ReplayMove& m) {
+    if (!json) std::printf("frame %3d: %s (%s)\n", m.frame, m.san.c_str(), m.uci.c_str());
+  });
+  if (!r) {
+    std::fprintf(stderr, "error: replay: %s\n", r.error().message.c_str());
+    return 2;
+  }
+  const std::string out = p.get_or("pgn", dir + "/game.pgn");
+  if (out != "-") {
+    std::ofstream f(out, std::ios::binary | std::ios::trunc);
+    f << r->pgn;
+    if (!f) {
+      std::fprintf(stderr, "error: replay: cannot write '%s'\n", out.c_str());
+      return 1;
+    }
+  }
+  bool mismatch = false;
+  const auto& expected = r->manifest.expected_uci;
+  for (size_t i = 0; i < r->moves.size() && i < expected.size(); ++i) {
+    mismatch = mismatch || r->moves[i].uci != expected[i];
+  }
+  if (json) {
+    nlohmann::json moves = nlohmann::json::array();
+    for (const auto& m : r->moves) {
+      moves.push_back({{"frame", m.frame}, {"uci", m.uci}, {"san", m.san}});
+    }
+    nlohmann::json j = {{"moves", moves}, {"pgn", r->pgn}, {"complete", !r->stop}};
+    if (r->stop) j["stop"] = {{"frame", r->stop_frame}, {"reason", r->stop->message}};
+    if (!expected.empty()) j["matches_expected"] = !mismatch && r->moves.size() == expected.size();
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    if (out == "-") std::fputs(r->pgn.c_str(), stdout);
+    if (r->stop) {
+      std::fprintf(stderr, "replay stopped at %s\n", r->stop->message.c_str());
+    } else {
+      std::printf("%zu moves read%s\n", r->moves.size(),
+                  out == "-" ? "" : (", PGN written to " + out).c_str());
+    }
+    if (!expected.empty()) {
+      if (mismatch) {
+        std::fprintf(stderr, "warning: the moves read differ from the manifest's expected_uci\n");
+      } else if (!r->stop) {
+        std::printf("matches the recorded moves (expected_uci)\n");
+      }
+    }
+  }
+  return r->stop || mismatch ? 1 : 0;
+}
+
+}  // namespace chessarm::app

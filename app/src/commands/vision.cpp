@@ -1,0 +1,343 @@
+// chessarm vision locate|squares|move: the perception pipeline on image files.
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "chessarm/board/notation.hpp"
+#include "chessarm/board/position.hpp"
+#include "chessarm/vision/board_pose.hpp"
+#include "chessarm/vision/move_inference.hpp"
+#include "chessarm/vision/squares.hpp"
+#include "chessarm/vision/tags.hpp"
+#include "cli/args.hpp"
+#include "commands/commands.hpp"
+
+namespace chessarm::app {
+namespace {
+
+// A relative path that does not exist here is looked up in the source tree (assets/...).
+std::string data_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
+  const fs::path p = fs::path(CHESSARM_SOURCE_DIR) / path;
+  return fs::exists(p) ? p.string() : path;
+}
+
+constexpr const char* kDefaultCamera = "assets/cameras/sim_1280x720.yaml";
+
+struct Common {
+  vision::CameraModel camera;
+  board::BoardGeometry geometry;
+  vision::TagDetectorOptions tags;
+  vision::PoseOptions pose;
+};
+
+void declare_common(cli::ArgParser& p) {
+  p.option("camera", "CAM.yaml", "camera intrinsics (OpenCV FileStorage)", kDefaultCamera)
+      .option("decimate", "F", "AprilTag quad_decimate", "2")
+      .option("min-tags", "N", "minimum accepted tags for a pose", "2")
+      .option("min-margin", "M", "minimum AprilTag decision margin", "25")
+      .flag("json", "machine-readable output");
+}
+
+// Returns 0 or an exit code (message printed).
+int load_common(const cli::ArgParser& p, Common* c) {
+  const std::string cam_path = data_path(p.get_or("camera", kDefaultCamera));
+  auto cam = vision::CameraModel::load(cam_path);
+  if (!cam) {
+    std::fprintf(stderr, "error: vision: %s\n", cam.error().message.c_str());
+    return 2;
+  }
+  c->camera = *cam;
+  c->tags.quad_decimate = p.get_double("decimate").value_or(2.0);
+  c->tags.min_decision_margin = p.get_double("min-margin").value_or(25.0);
+  c->pose.min_tags = static_cast<int>(p.get_int("min-tags").value_or(2));
+  c->tags.validate();
+  c->pose.validate();
+  return 0;
+}
+
+int load_image(const std::string& path, const vision::CameraModel& cam, cv::Mat* img) {
+  *img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img->empty()) {
+    std::fprintf(stderr, "error: vision: cannot read image '%s'\n", path.c_str());
+    return 2;
+  }
+  if (img->cols != cam.width_px || img->rows != cam.height_px) {
+    std::fprintf(stderr, "error: vision: image '%s' is %dx%d but the camera is %dx%d (--camera)\n",
+                 path.c_str(), img->cols, img->rows, cam.width_px, cam.height_px);
+    return 2;
+  }
+  return 0;
+}
+
+nlohmann::json pose_json(const vision::BoardPose& pose) {
+  const Eigen::Matrix4d T = pose.X_CB.matrix();
+  nlohmann::json m = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) m.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  nlohmann::json rej = nlohmann::json::array();
+  for (const auto& r : pose.rejected) rej.push_back({{"id", r.id}, {"reason", r.reason}});
+  return {{"X_CB", m},        {"tags_used", pose.tags_used}, {"rms_error_px", pose.rms_error_px},
+          {"max_error_px", pose.max_error_px}, {"manual", pose.manual}, {"rejected", rej}};
+}
+
+void print_pose(const vision::BoardPose& pose) {
+  const Eigen::Vector3d t = pose.X_CB.translation() * 1000.0;
+  const Eigen::AngleAxisd aa(pose.X_CB.linear());
+  std::printf("board pose X_CB: translation [%.1f, %.1f, %.1f] mm, rotation %.2f deg about "
+              "[%.3f, %.3f, %.3f]\n",
+              t.x(), t.y(), t.z(), aa.angle() * 180.0 / M_PI, aa.axis().x(), aa.axis().y(),
+              aa.axis().z());
+  if (pose.manual) {
+    std::printf("from 4 manual corners\n");
+  } else {
+    std::printf("tags used (%zu):", pose.tags_used.size());
+    for (int id : pose.tags_used) std::printf(" %d", id);
+    std::printf("\n");
+  }
+  std::printf("reprojection error: rms %.2f px, max %.2f px\n", pose.rms_error_px,
+              pose.max_error_px);
+  for (const auto& r : pose.rejected) std::printf("rejected: %s\n", r.reason.c_str());
+}
+
+// Pose from --corners or the tags. Fills detections when tags were used.
+int get_pose(const cli::ArgParser& p, const Common& c, const cv::Mat& img,
+             vision::BoardPose* pose, vision::TagDetections* dets) {
+  if (p.has("corners")) {
+    const auto parts = cli::split(*p.get("corners"), ',');
+    if (parts.size() != 8) {
+      std::fprintf(stderr, "error: vision: --corners needs 8 numbers x1,y1,...,x4,y4 (a1, h1, "
+                           "h8, a8 outer corners of the squares), got %zu\n", parts.size());
+      return 2;
+    }
+    std::array<cv::Point2d, 4> px;
+    for (int k = 0; k < 4; ++k) {
+      try {
+        px[k] = {std::stod(parts[2 * k]), std::stod(parts[2 * k + 1])};
+      } catch (const std::exception&) {
+        std::fprintf(stderr, "error: vision: --corners value '%s,%s' is not a number pair\n",
+                     parts[2 * k].c_str(), parts[2 * k + 1].c_str());
+        return 2;
+      }
+    }
+    auto r = vision::pose_from_corners(px, vision::playing_area_corners_B(c.geometry), c.camera);
+    if (!r) {
+      std::fprintf(stderr, "error: vision: %s\n", r.error().message.c_str());
+      return 2;
+    }
+    *pose = *r;
+    return 0;
+  }
+  vision::TagDetector det(c.tags);
+  auto d = det.detect(img, vision::layout_ids(c.geometry), cv::Mat(c.camera.K()),
+                      c.camera.dist_coeffs());
+  if (!d) {
+    std::fprintf(stderr, "error: vision: %s\n", d.error().message.c_str());
+    return 1;
+  }
+  *dets = *d;
+  auto r = vision::pose_from_tags(*d, c.camera, c.geometry, c.pose);
+  if (!r) {
+    std::fprintf(stderr, "error: vision: %s\n", r.error().message.c_str());
+    return 1;
+  }
+  *pose = *r;
+  return 0;
+}
+
+int run_locate(const Args& args) {
+  cli::ArgParser p("vision locate",
+                   "find the board pose X_CB from the AprilTags in an image (all tag corners in "
+                   "one PnP)");
+  p.positional("IMAGE", "camera image");
+  declare_common(p);
+  p.option("overlay", "OUT.png", "write the image with tags, grid and board axes drawn");
+  p.parse(args);
+  Common c;
+  if (int rc = load_common(p, &c)) return rc;
+  cv::Mat img;
+  if (int rc = load_image(*p.get("IMAGE"), c.camera, &img)) return rc;
+  vision::BoardPose pose;
+  vision::TagDetections dets;
+  if (int rc = get_pose(p, c, img, &pose, &dets)) return rc;
+  if (p.has("overlay")) {
+    std::vector<cv::Point3d> grid;
+    const double b = c.geometry.border_width_m, s = c.geometry.square_size_m;
+    for (int j = 0; j <= 8; ++j) {
+      for (int i = 0; i <= 8; ++i) grid.emplace_back(b + i * s, b + j * s, 0);
+    }
+    cv::Mat out = img.clone();
+    vision::draw_pose_overlay(out, c.camera, pose, dets, grid, 8, 0.1);
+    if (!cv::imwrite(*p.get("overlay"), out)) {
+      std::fprintf(stderr, "error: vision: cannot write '%s'\n", p.get("overlay")->c_str());
+      return 1;
+    }
+  }
+  if (p.has("json")) {
+    std::printf("%s\n", pose_json(pose).dump(2).c_str());
+  } else {
+    print_pose(pose);
+  }
+  return 0;
+}
+
+int run_squares(const Args& args) {
+  cli::ArgParser p("vision squares",
+                   "read the 64 squares (empty / white / black) from an image");
+  p.positional("IMAGE", "camera image");
+  declare_common(p);
+  p.option("corners", "x1,y1,...,x4,y4",
+           "manual board pose from the outer corners of a1, h1, h8, a8 (raw pixels) instead of "
+           "tags");
+  p.option("reference", "IMAGE", "reference frame of a known position (with --reference-fen)");
+  p.option("reference-fen", "FEN", "position shown in --reference");
+  p.option("rectified", "OUT.png", "write the top-down rectified board image");
+  p.parse(args);
+  Common c;
+  if (int rc = load_common(p, &c)) return rc;
+  cv::Mat img;
+  if (int rc = load_image(*p.get("IMAGE"), c.camera, &img)) return rc;
+  vision::BoardPose pose;
+  vision::TagDetections dets;
+  if (int rc = get_pose(p, c, img, &pose, &dets)) return rc;
+  std::optional<vision::SquareReference> ref;
+  if (p.has("reference") != p.has("reference-fen")) {
+    std::fprintf(stderr, "error: vision squares: --reference and --reference-fen go together\n");
+    return 2;
+  }
+  if (p.has("reference")) {
+    auto pos = board::Position::from_fen(*p.get("reference-fen"));
+    if (!pos) {
+      std::fprintf(stderr, "error: vision squares: --reference-fen: %s\n",
+                   pos.error().message.c_str());
+      return 2;
+    }
+    cv::Mat rimg;
+    if (int rc = load_image(*p.get("reference"), c.camera, &rimg)) return rc;
+    ref = vision::make_reference(rimg, c.camera, pose.X_CB, c.geometry, *pos);
+  }
+  const auto obs =
+      vision::observe_squares(img, c.camera, pose.X_CB, c.geometry, ref ? &*ref : nullptr);
+  if (p.has("rectified")) {
+    const cv::Mat top = vision::rectified_board(img, c.camera, pose.X_CB, c.geometry);
+    if (!cv::imwrite(*p.get("rectified"), top)) {
+      std::fprintf(stderr, "error: vision: cannot write '%s'\n", p.get("rectified")->c_str());
+      return 1;
+    }
+  }
+  if (p.has("json")) {
+    nlohmann::json sq = nlohmann::json::object();
+    for (int i = 0; i < 64; ++i) {
+      const auto& o = obs.squares[static_cast<size_t>(i)];
+      sq[board::Square(i).to_string()] = {{"state", std::string(1, vision::to_char(o.state))},
+                                          {"confidence", o.confidence},
+                                          {"visible", o.visible_fraction}};
+    }
+    std::printf("%s\n", nlohmann::json{{"squares", obs.to_string()}, {"per_square", sq},
+                                       {"pose", pose_json(pose)}}
+                            .dump(2)
+                            .c_str());
+  } else {
+    std::printf("%s%s\n", obs.diagram().c_str(), obs.to_string().c_str());
+    std::string unsure;
+    for (int i = 0; i < 64; ++i) {
+      if (obs.squares[static_cast<size_t>(i)].confidence < 0.3) {
+        unsure += " " + board::Square(i).to_string();
+      }
+    }
+    if (!unsure.empty()) std::printf("unreadable (confidence < 0.3):%s\n", unsure.c_str());
+  }
+  return 0;
+}
+
+int run_move(const Args& args) {
+  cli::ArgParser p("vision move",
+                   "infer the move played between two images of the board (before, after)");
+  p.positional("BEFORE", "image with the board in --fen").positional("AFTER", "image after the move");
+  declare_common(p);
+  p.option("fen", "FEN", "position shown in BEFORE (side to move = who moved)");
+  p.option("promotion", "q|r|b|n", "piece chosen for a promotion (asked otherwise)");
+  p.parse(args);
+  if (!p.has("fen")) throw cli::UsageError("vision move: --fen FEN is required");
+  auto pos = board::Position::from_fen(*p.get("fen"));
+  if (!pos) {
+    std::fprintf(stderr, "error: vision move: --fen: %s\n", pos.error().message.c_str());
+    return 2;
+  }
+  Common c;
+  if (int rc = load_common(p, &c)) return rc;
+  cv::Mat before, after;
+  if (int rc = load_image(*p.get("BEFORE"), c.camera, &before)) return rc;
+  if (int rc = load_image(*p.get("AFTER"), c.camera, &after)) return rc;
+  vision::BoardPose pose;
+  vision::TagDetections dets;
+  if (int rc = get_pose(p, c, before, &pose, &dets)) return rc;
+  const auto ref = vision::make_reference(before, c.camera, pose.X_CB, c.geometry, *pos);
+  const auto ob = vision::observe_squares(before, c.camera, pose.X_CB, c.geometry, &ref);
+  // The camera is fixed between the two frames: the pose of BEFORE serves both (a hand or a
+  // piece in AFTER may hide tags).
+  const auto oa = vision::observe_squares(after, c.camera, pose.X_CB, c.geometry, &ref);
+  vision::InferenceOptions io;
+  if (p.has("promotion")) {
+    const std::string s = *p.get("promotion");
+    if (s == "q") io.promotion = board::PieceType::kQueen;
+    else if (s == "r") io.promotion = board::PieceType::kRook;
+    else if (s == "b") io.promotion = board::PieceType::kBishop;
+    else if (s == "n") io.promotion = board::PieceType::kKnight;
+    else throw cli::UsageError("vision move: --promotion '" + s + "': must be q, r, b or n");
+  }
+  auto r = vision::infer_move(*pos, ob, oa, io);
+  if (!r) {
+    if (p.has("json")) {
+      std::printf("%s\n", nlohmann::json{{"ok", false},
+                                         {"code", static_cast<int>(r.error().code)},
+                                         {"error", r.error().message},
+                                         {"before", ob.to_string()},
+                                         {"after", oa.to_string()}}
+                              .dump(2)
+                              .c_str());
+    } else {
+      std::fprintf(stderr, "error: vision move: %s\n", r.error().message.c_str());
+    }
+    return 1;
+  }
+  const std::string uci = board::to_uci(r->move), san = board::to_san(*pos, r->move);
+  if (p.has("json")) {
+    nlohmann::json ranked = nlohmann::json::array();
+    for (const auto& m : r->ranked) ranked.push_back({{"uci", board::to_uci(m.move)}, {"cost", m.cost}});
+    std::printf("%s\n", nlohmann::json{{"ok", true}, {"uci", uci}, {"san", san},
+                                       {"cost", r->cost}, {"margin", r->margin},
+                                       {"ranked", ranked}}
+                            .dump(2)
+                            .c_str());
+  } else {
+    std::printf("%s (%s)  cost %.2f, margin %.2f over the next candidate\n", san.c_str(),
+                uci.c_str(), r->cost, r->margin);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_vision(const Args& args) {
+  static const char* kUsage =
+      "usage: chessarm vision locate|squares|move ... (each takes --help)\n"
+      "  locate IMAGE [--camera CAM.yaml] [--overlay out.png] [--json]\n"
+      "  squares IMAGE [--corners x1,y1,...,x4,y4 | tag options] [--json]\n"
+      "  move BEFORE AFTER --fen FEN [--promotion q|r|b|n] [--json]\n";
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    std::fputs(kUsage, args.empty() ? stderr : stdout);
+    return args.empty() ? 2 : 0;
+  }
+  const Args rest(args.begin() + 1, args.end());
+  if (args[0] == "locate") return run_locate(rest);
+  if (args[0] == "squares") return run_squares(rest);
+  if (args[0] == "move") return run_move(rest);
+  std::fprintf(stderr, "error: vision: unknown action '%s' (locate, squares or move)\n",
+               args[0].c_str());
+  return 2;
+}
+
+}  // namespace chessarm::app

@@ -1,0 +1,90 @@
+#pragma once
+/// GameReader: follows a game from a stream of camera frames -- locate the board, read the
+/// squares against a reference frame, wait for stable frames, infer the move, keep the game.
+/// The same loop serves `chessarm replay`, the accuracy benchmark and the play loop.
+
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "chessarm/board/geometry.hpp"
+#include "chessarm/board/position.hpp"
+#include "chessarm/common/expected.hpp"
+#include "chessarm/vision/board_pose.hpp"
+#include "chessarm/vision/camera_model.hpp"
+#include "chessarm/vision/move_inference.hpp"
+#include "chessarm/vision/squares.hpp"
+#include "chessarm/vision/stability.hpp"
+#include "chessarm/vision/tags.hpp"
+
+namespace chessarm::vision {
+
+struct GameReaderOptions {
+  TagDetectorOptions tags;
+  PoseOptions pose;
+  SquareOptions squares;
+  StabilityOptions stability{2, 0.002, 0.3};
+  InferenceOptions inference;
+  /// Re-fit the board pose on every frame (true) or keep the first pose (fixed camera).
+  /// Either way, a frame whose tags are hidden (a hand) falls back to the last good pose.
+  bool relocate_every_frame = true;
+};
+
+enum class ReaderErrorCode {
+  kBadFrame,        ///< empty image or wrong size/type for the camera
+  kBoardNotFound,   ///< no board pose in this frame and none before it
+  kStartMismatch,   ///< the first stable frame does not show the start position
+  kNoLegalMatch,    ///< stable frames show a change no legal move explains
+  kAmbiguous,       ///< several moves fit
+  kPromotionPiece,  ///< a promotion: ask the person which piece
+  kUnreadable,      ///< the move needs a square that cannot be read from this view
+};
+using ReaderError = Error<ReaderErrorCode>;
+
+/// What one frame did.
+struct FrameResult {
+  enum class Kind {
+    kWaiting,   ///< not stable yet (motion, settling, occluded): `reason` says why
+    kNoChange,  ///< stable and the same as the last accepted position
+    kMove,      ///< a move was accepted (`move`, `san`)
+  };
+  Kind kind = Kind::kWaiting;
+  std::string reason;
+  std::optional<board::Move> move;
+  std::string san;
+  BoardPose pose;
+  bool pose_reused = false;  ///< tags were not visible; the last good pose was used
+  SquareObservations observation;
+};
+
+class GameReader {
+ public:
+  /// @throws std::invalid_argument for invalid camera, geometry or options.
+  GameReader(CameraModel camera, board::BoardGeometry geometry, board::Position start,
+             GameReaderOptions options = {});
+
+  /// Processes one frame (BGR image of the camera). `promotion`: the person's answer when the
+  /// previous call asked (kPromotionPiece); it is used for the next accepted promotion.
+  /// An error leaves the game unchanged; later frames may still succeed (live play) or the
+  /// caller stops (replay).
+  Expected<FrameResult, ReaderError> feed(const cv::Mat& image,
+                                          std::optional<board::PieceType> promotion = {});
+
+  const board::Game& game() const { return game_; }
+  const board::Position& position() const { return game_.position(); }
+
+ private:
+  CameraModel camera_;
+  board::BoardGeometry geometry_;
+  GameReaderOptions options_;
+  TagDetector detector_;
+  StabilityFilter stability_;
+  board::Game game_;
+  std::optional<BoardPose> last_pose_;
+  std::optional<SquareReference> reference_;
+  std::optional<SquareObservations> baseline_;  // observation of the current position
+  cv::Mat previous_;
+};
+
+}  // namespace chessarm::vision

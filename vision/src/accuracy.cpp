@@ -1,0 +1,92 @@
+#include "chessarm/vision/accuracy.hpp"
+
+#include <random>
+
+#include "chessarm/board/notation.hpp"
+#include "chessarm/vision/game_reader.hpp"
+#include "chessarm/vision/renderer.hpp"
+#include "chessarm/vision/replay.hpp"
+#include "chessarm/vision/scene.hpp"
+
+namespace chessarm::vision {
+
+AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
+  AccuracyReport report;
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const auto range = [&](double a, double b) { return a + (b - a) * u(rng); };
+  Renderer renderer;
+  const board::BoardGeometry g;
+  const double L = g.outer_size_m();
+  for (int game = 0; game < o.games; ++game) {
+    const Eigen::Isometry3d X_CB =
+        look_at({L / 2 + range(-o.side_max_m, o.side_max_m),
+                 L / 2 - range(o.back_min_m, o.back_max_m), range(o.height_min_m, o.height_max_m)},
+                {L / 2, L / 2, 0});
+    RenderOptions ro;
+    ro.light_intensity = range(0.6, 1.3);
+    ro.ambient = range(0.25, 0.45);
+    ro.gradient = range(0.0, o.gradient_max);
+    ro.noise_sigma = range(0.0, o.noise_max);
+    ro.light_dir_B = {range(-0.6, 0.6), range(-0.6, 0.6), 1.0};
+    const double jitter = range(0.0, o.jitter_max_m);
+    GameReaderOptions gro;
+    gro.tags.quad_decimate = o.quad_decimate;
+    GameReader reader(o.camera, g, board::Position::start(), gro);
+    board::Position pos = board::Position::start();
+    uint64_t frame_seed = o.seed * 1000003 + static_cast<uint64_t>(game) * 101;
+    const auto shoot = [&](const board::Position& p, int ply) {
+      const auto scene = jittered_scene(p, g, jitter, o.seed * 7777 + game * 131 + ply);
+      RenderOptions r = ro;
+      r.seed = ++frame_seed;
+      return renderer.render(scene, o.camera, X_CB, r);
+    };
+    // Start position: two frames to settle.
+    bool ok = true;
+    for (int k = 0; k < 2 && ok; ++k) {
+      auto r = reader.feed(shoot(pos, 0));
+      if (!r) {
+        report.failures.push_back("game " + std::to_string(game) + " start: " + r.error().message);
+        ok = false;
+      }
+    }
+    for (int ply = 1; ok && ply <= o.plies_per_game; ++ply) {
+      const auto moves = pos.legal_moves();
+      if (moves.empty()) break;
+      const board::Move truth = moves[static_cast<size_t>(u(rng) * moves.size()) % moves.size()];
+      const board::Position next = pos.play(truth);
+      ++report.plies;
+      std::optional<board::Move> accepted;
+      std::string reason;
+      for (int k = 0; k < 2 && !accepted && reason.empty(); ++k) {
+        const cv::Mat img = shoot(next, ply);
+        auto r = reader.feed(img);
+        if (!r && r.error().code == ReaderErrorCode::kPromotionPiece) {
+          r = reader.feed(img, truth.promotion);
+        }
+        if (!r) {
+          reason = r.error().message;
+        } else if (r->kind == FrameResult::Kind::kMove) {
+          accepted = r->move;
+        }
+      }
+      const std::string tag = "game " + std::to_string(game) + " ply " + std::to_string(ply) +
+                              " " + board::to_uci(truth) + ": ";
+      if (accepted && *accepted == truth) {
+        ++report.correct;
+      } else if (accepted) {
+        ++report.wrong;
+        report.failures.push_back(tag + "WRONG, accepted " + board::to_uci(*accepted));
+        ok = false;
+      } else {
+        ++report.refused;
+        report.failures.push_back(tag + (reason.empty() ? "no move after 2 frames" : reason));
+        ok = false;
+      }
+      pos = next;
+    }
+  }
+  return report;
+}
+
+}  // namespace chessarm::vision

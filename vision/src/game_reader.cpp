@@ -1,0 +1,114 @@
+#include "chessarm/vision/game_reader.hpp"
+
+#include <stdexcept>
+
+#include "chessarm/board/notation.hpp"
+
+namespace chessarm::vision {
+
+GameReader::GameReader(CameraModel camera, board::BoardGeometry geometry, board::Position start,
+                       GameReaderOptions options)
+    : camera_(std::move(camera)),
+      geometry_(std::move(geometry)),
+      options_(std::move(options)),
+      detector_(options_.tags),
+      stability_(options_.stability),
+      game_(start) {
+  camera_.validate();
+  geometry_.validate();
+  options_.pose.validate();
+  options_.squares.validate();
+  options_.inference.validate();
+}
+
+Expected<FrameResult, ReaderError> GameReader::feed(const cv::Mat& image,
+                                                    std::optional<board::PieceType> promotion) {
+  if (image.empty() || image.type() != CV_8UC3 || image.cols != camera_.width_px ||
+      image.rows != camera_.height_px) {
+    return fail(ReaderErrorCode::kBadFrame,
+                "frame is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                    (image.empty() ? " (empty)" : "") + ", expected a " +
+                    std::to_string(camera_.width_px) + "x" + std::to_string(camera_.height_px) +
+                    " BGR image");
+  }
+  FrameResult out;
+  if (options_.relocate_every_frame || !last_pose_) {
+    auto pose = locate_board(image, camera_, geometry_, detector_, options_.pose);
+    if (pose) {
+      last_pose_ = *pose;
+    } else if (!last_pose_) {
+      return fail(ReaderErrorCode::kBoardNotFound, pose.error().message);
+    } else {
+      out.pose_reused = true;
+    }
+  }
+  out.pose = *last_pose_;
+  const Eigen::Isometry3d& X_CB = last_pose_->X_CB;
+
+  if (!reference_) {
+    // The first frame is taken to show the start position; it is checked below once stable.
+    reference_ = make_reference(image, camera_, X_CB, geometry_, game_.position(),
+                                options_.squares);
+  }
+  out.observation =
+      observe_squares(image, camera_, X_CB, geometry_, &*reference_, options_.squares);
+  const double motion =
+      previous_.empty() ? 0.0 : board_motion(previous_, image, camera_, X_CB, geometry_);
+  previous_ = image.clone();
+  const StabilityState st = stability_.push(out.observation, motion);
+  if (st != StabilityState::kStable) {
+    out.kind = FrameResult::Kind::kWaiting;
+    out.reason = stability_.reason();
+    return out;
+  }
+  const SquareObservations stable = *stability_.stable();
+
+  if (!baseline_) {
+    const auto expected = SquareObservations::from_position(game_.position());
+    const auto diff = changed_squares(expected, stable);
+    std::string bad;
+    for (int i = 0; i < 64; ++i) {
+      const auto& o = stable.squares[static_cast<size_t>(i)];
+      if (o.confidence >= 0.5 && o.state != expected.squares[static_cast<size_t>(i)].state) {
+        bad += (bad.empty() ? "" : ", ") + board::Square(i).to_string();
+      }
+    }
+    if (!bad.empty()) {
+      return fail(ReaderErrorCode::kStartMismatch,
+                  "the board does not show the start position " + game_.position().to_fen() +
+                      " (squares " + bad + ")");
+    }
+    baseline_ = stable;
+    out.kind = FrameResult::Kind::kNoChange;
+    return out;
+  }
+
+  InferenceOptions inf = options_.inference;
+  if (promotion) inf.promotion = promotion;
+  auto move = infer_move(game_.position(), *baseline_, stable, inf);
+  if (!move) {
+    if (move.error().code == InferenceErrorCode::kNoChange) {
+      out.kind = FrameResult::Kind::kNoChange;
+      return out;
+    }
+    ReaderErrorCode code = ReaderErrorCode::kNoLegalMatch;
+    switch (move.error().code) {
+      case InferenceErrorCode::kAmbiguous: code = ReaderErrorCode::kAmbiguous; break;
+      case InferenceErrorCode::kPromotionPiece: code = ReaderErrorCode::kPromotionPiece; break;
+      case InferenceErrorCode::kUnreadable: code = ReaderErrorCode::kUnreadable; break;
+      default: break;
+    }
+    return fail(code, move.error().message);
+  }
+  out.kind = FrameResult::Kind::kMove;
+  out.move = move->move;
+  out.san = board::to_san(game_.position(), move->move);
+  auto played = game_.play(move->move);
+  CHESSARM_ASSERT(played.has_value());
+  baseline_ = stable;
+  reference_ = make_reference(image, camera_, X_CB, geometry_, game_.position(),
+                              options_.squares);
+  return out;
+}
+
+}  // namespace chessarm::vision

@@ -1,0 +1,288 @@
+#include "chessarm/vision/replay.hpp"
+
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+
+#include <opencv2/core/persistence.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "chessarm/board/notation.hpp"
+#include "chessarm/board/pgn.hpp"
+
+namespace chessarm::vision {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::optional<board::PieceType> parse_piece(const std::string& s) {
+  if (s == "q") return board::PieceType::kQueen;
+  if (s == "r") return board::PieceType::kRook;
+  if (s == "b") return board::PieceType::kBishop;
+  if (s == "n") return board::PieceType::kKnight;
+  return std::nullopt;
+}
+
+std::vector<std::string> read_list(const cv::FileNode& n) {
+  std::vector<std::string> out;
+  if (n.empty() || n.isNone()) return out;
+  for (const auto& item : n) out.push_back(static_cast<std::string>(item));
+  return out;
+}
+
+}  // namespace
+
+Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
+  const std::string path = (fs::path(dir) / "manifest.yaml").string();
+  if (!fs::exists(path)) {
+    return fail(ReplayErrorCode::kManifest, path + ": no manifest (a replay folder holds "
+                                                   "manifest.yaml and the frames)");
+  }
+  ReplayManifest m;
+  try {
+    cv::FileStorage fsr(path, cv::FileStorage::READ);
+    if (!fsr.isOpened()) return fail(ReplayErrorCode::kManifest, path + ": cannot be parsed");
+    const auto str = [&](const char* key, std::string& v, bool required) -> bool {
+      const cv::FileNode n = fsr[key];
+      if (n.empty() || n.isNone()) return !required;
+      if (!n.isString()) return false;
+      v = static_cast<std::string>(n);
+      return true;
+    };
+    const auto num = [&](const char* key, double& v) -> bool {
+      const cv::FileNode n = fsr[key];
+      if (n.empty() || n.isNone()) return true;
+      if (!n.isReal() && !n.isInt()) return false;
+      v = static_cast<double>(n);
+      return true;
+    };
+    for (const char* key : {"name", "camera", "start_fen"}) {
+      std::string* target = std::string(key) == "name"
+                                ? &m.name
+                                : (std::string(key) == "camera" ? &m.camera_file : &m.start_fen);
+      if (!str(key, *target, std::string(key) == "start_fen")) {
+        return fail(ReplayErrorCode::kManifest,
+                    path + ": key '" + key + "' is missing or not a string");
+      }
+    }
+    double stable = m.stable_frames;
+    if (!num("square_size_m", m.square_size_m) || !num("border_width_m", m.border_width_m) ||
+        !num("quad_decimate", m.quad_decimate) || !num("stable_frames", stable)) {
+      return fail(ReplayErrorCode::kManifest, path + ": a numeric key holds a non-number");
+    }
+    m.stable_frames = static_cast<int>(stable);
+    m.frames = read_list(fsr["frames"]);
+    m.promotions = read_list(fsr["promotions"]);
+    m.expected_uci = read_list(fsr["expected_uci"]);
+  } catch (const cv::Exception& e) {
+    return fail(ReplayErrorCode::kManifest, path + ": " + e.what());
+  }
+  if (m.frames.empty()) {
+    return fail(ReplayErrorCode::kManifest, path + ": key 'frames' is missing or empty");
+  }
+  if (m.stable_frames < 2 || m.stable_frames > 10) {
+    return fail(ReplayErrorCode::kManifest, path + ": stable_frames = " +
+                                                std::to_string(m.stable_frames) +
+                                                ": must be in [2, 10]");
+  }
+  for (const auto& p : m.promotions) {
+    if (!parse_piece(p)) {
+      return fail(ReplayErrorCode::kManifest,
+                  path + ": promotions entry '" + p + "': must be q, r, b or n");
+    }
+  }
+  if (!board::Position::from_fen(m.start_fen)) {
+    return fail(ReplayErrorCode::kManifest,
+                path + ": start_fen: " + board::Position::from_fen(m.start_fen).error().message);
+  }
+  return m;
+}
+
+Status<ReplayError> save_manifest(const std::string& dir, const ReplayManifest& m) {
+  const std::string path = (fs::path(dir) / "manifest.yaml").string();
+  try {
+    cv::FileStorage out(path, cv::FileStorage::WRITE);
+    if (!out.isOpened()) return fail(ReplayErrorCode::kManifest, path + ": cannot be written");
+    out << "name" << m.name << "camera" << m.camera_file << "start_fen" << m.start_fen
+        << "square_size_m" << m.square_size_m << "border_width_m" << m.border_width_m
+        << "quad_decimate" << m.quad_decimate << "stable_frames" << m.stable_frames;
+    out << "frames" << m.frames;
+    out << "promotions" << m.promotions;
+    out << "expected_uci" << m.expected_uci;
+  } catch (const cv::Exception& e) {
+    return fail(ReplayErrorCode::kManifest, path + ": " + e.what());
+  }
+  return {};
+}
+
+Expected<ReplayResult, ReplayError> replay(const std::string& dir,
+                                           const std::function<void(const ReplayMove&)>& on_move) {
+  auto manifest = load_manifest(dir);
+  if (!manifest) return fail(manifest.error().code, manifest.error().message);
+  const std::string camera_path = (fs::path(dir) / manifest->camera_file).string();
+  auto camera = CameraModel::load(camera_path);
+  if (!camera) return fail(ReplayErrorCode::kCamera, camera.error().message);
+
+  ReplayResult result;
+  result.manifest = *manifest;
+  result.start = board::Position::from_fen(manifest->start_fen).value();
+  board::BoardGeometry geometry;
+  geometry.square_size_m = manifest->square_size_m;
+  geometry.border_width_m = manifest->border_width_m;
+  geometry.tags = board::BoardGeometry::default_tags(geometry.square_size_m,
+                                                     geometry.border_width_m, 0.025);
+  try {
+    geometry.validate();
+  } catch (const std::invalid_argument& e) {
+    return fail(ReplayErrorCode::kManifest, dir + "/manifest.yaml: " + e.what());
+  }
+  GameReaderOptions options;
+  options.tags.quad_decimate = manifest->quad_decimate;
+  options.stability.window = manifest->stable_frames;
+  GameReader reader(*camera, geometry, result.start, options);
+
+  size_t next_promotion = 0;
+  const auto finish = [&](std::optional<ReplayError> stop, int frame) {
+    result.stop = std::move(stop);
+    result.stop_frame = frame;
+    board::PgnGame pgn;
+    pgn.start = result.start;
+    pgn.set_tag("Event", manifest->name.empty() ? "chessarm replay" : manifest->name);
+    pgn.set_tag("Site", "chessarm replay " + dir);
+    if (result.start.to_fen() != board::Position::start().to_fen()) {
+      pgn.set_tag("SetUp", "1");
+      pgn.set_tag("FEN", result.start.to_fen());
+    }
+    for (const auto& m : result.moves) {
+      board::PgnNode node{m.move, m.san, {}, {}, {}};
+      pgn.mainline.nodes.push_back(node);
+    }
+    const auto outcome = reader.game().outcome();
+    pgn.result = result.stop ? "*" : std::string(board::to_string(outcome.result));
+    if (outcome.claimable) pgn.result = "*";
+    result.pgn = board::write_pgn(pgn);
+  };
+
+  for (size_t i = 0; i < manifest->frames.size(); ++i) {
+    const std::string file = (fs::path(dir) / manifest->frames[i]).string();
+    const cv::Mat img = cv::imread(file, cv::IMREAD_COLOR);
+    if (img.empty()) {
+      finish(ReplayError{ReplayErrorCode::kFrame,
+                         "frame " + std::to_string(i) + " (" + manifest->frames[i] +
+                             "): cannot be read as an image"},
+             static_cast<int>(i));
+      return result;
+    }
+    std::optional<board::PieceType> promo;
+    auto r = reader.feed(img);
+    if (!r && r.error().code == ReaderErrorCode::kPromotionPiece) {
+      if (next_promotion >= manifest->promotions.size()) {
+        finish(ReplayError{ReplayErrorCode::kFrame,
+                           "frame " + std::to_string(i) + " (" + manifest->frames[i] + "): " +
+                               r.error().message + " -- the manifest has no answer left in "
+                               "'promotions'"},
+               static_cast<int>(i));
+        return result;
+      }
+      promo = parse_piece(manifest->promotions[next_promotion++]);
+      // Same frame again with the answer (the stability window already holds it).
+      r = reader.feed(img, promo);
+    }
+    if (!r) {
+      finish(ReplayError{ReplayErrorCode::kFrame, "frame " + std::to_string(i) + " (" +
+                                                      manifest->frames[i] +
+                                                      "): " + r.error().message},
+             static_cast<int>(i));
+      return result;
+    }
+    if (r->kind == FrameResult::Kind::kMove) {
+      ReplayMove m;
+      m.frame = static_cast<int>(i);
+      m.move = *r->move;
+      m.uci = board::to_uci(*r->move);
+      m.san = r->san;
+      result.moves.push_back(m);
+      if (on_move) on_move(m);
+    }
+  }
+  finish(std::nullopt, -1);
+  return result;
+}
+
+SceneDescription jittered_scene(const board::Position& position,
+                                const board::BoardGeometry& geometry, double jitter_m,
+                                uint64_t seed) {
+  SceneDescription scene = SceneDescription::from_position(position, geometry);
+  if (jitter_m <= 0) return scene;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (auto& p : scene.pieces) {
+    const double r = jitter_m * std::sqrt(u(rng)), a = 2 * M_PI * u(rng);
+    p.x_m += r * std::cos(a);
+    p.y_m += r * std::sin(a);
+  }
+  return scene;
+}
+
+Status<ReplayError> record_game(const std::string& dir, const board::Position& start,
+                                const std::vector<std::string>& moves_uci,
+                                const RecordOptions& options) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return fail(ReplayErrorCode::kManifest, dir + ": " + ec.message());
+  ReplayManifest m;
+  m.name = options.name;
+  m.start_fen = start.to_fen();
+  m.square_size_m = options.geometry.square_size_m;
+  m.border_width_m = options.geometry.border_width_m;
+  m.quad_decimate = options.quad_decimate;
+  m.stable_frames = std::max(2, options.frames_per_ply);
+  auto saved = options.camera.save((fs::path(dir) / m.camera_file).string());
+  if (!saved) return fail(ReplayErrorCode::kCamera, saved.error().message);
+
+  std::vector<board::Position> positions = {start};
+  for (const auto& u : moves_uci) {
+    auto mv = board::parse_uci(positions.back(), u);
+    if (!mv) {
+      throw std::invalid_argument("record_game: move '" + u + "' in " +
+                                  positions.back().to_fen() + ": " + mv.error().message);
+    }
+    if (mv->promotion) m.promotions.push_back(std::string(1, u.back()));
+    m.expected_uci.push_back(u);
+    positions.push_back(positions.back().play(*mv));
+  }
+  Renderer renderer;
+  const std::string ext = options.jpeg_quality > 0 ? ".jpg" : ".png";
+  std::vector<int> params;
+  if (options.jpeg_quality > 0) params = {cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality};
+  int frame = 0;
+  for (size_t ply = 0; ply < positions.size(); ++ply) {
+    SceneDescription scene = jittered_scene(positions[ply], options.geometry,
+                                            options.placement_jitter_m, 1000 + ply);
+    std::vector<SceneDescription> shots;
+    if (options.hand_every > 0 && ply > 0 && ply % static_cast<size_t>(options.hand_every) == 0) {
+      SceneDescription hand = scene;
+      Occluder o;
+      const double L = options.geometry.outer_size_m();
+      o.p_B_palm = Eigen::Vector3d(0.3 * L + 0.4 * L * ((ply * 37) % 10) / 10.0, 0.35 * L, 0.12);
+      hand.occluder = o;
+      shots.push_back(hand);
+    }
+    for (int k = 0; k < options.frames_per_ply; ++k) shots.push_back(scene);
+    for (const auto& s : shots) {
+      RenderOptions ro = options.render;
+      ro.seed = options.render.seed + static_cast<uint64_t>(frame) * 7919;
+      const cv::Mat img = renderer.render(s, options.camera, options.X_CB, ro);
+      char name[32];
+      std::snprintf(name, sizeof name, "%03d%s", frame, ext.c_str());
+      if (!cv::imwrite((fs::path(dir) / name).string(), img, params)) {
+        return fail(ReplayErrorCode::kFrame, std::string("cannot write ") + name);
+      }
+      m.frames.push_back(name);
+      ++frame;
+    }
+  }
+  return save_manifest(dir, m);
+}
+
+}  // namespace chessarm::vision
