@@ -307,7 +307,7 @@ TEST_CASE("Stockfish: killed from outside mid-search, detected, restarted with i
   REQUIRE(eng.go(board::Position::start(), kNoMoves, Limits{.infinite = true}));
   REQUIRE(eng.poll(50ms));
   ::kill(pid, SIGKILL);
-  auto r = eng.wait();
+  auto r = eng.poll(5000ms);
   REQUIRE_FALSE(r);
   CHECK(r.error().code == EngineErrorCode::kCrashed);
   CHECK(r.error().message.find("killed by signal 9 (SIGKILL)") != std::string::npos);
