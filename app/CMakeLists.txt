@@ -2,6 +2,9 @@
 add_library(chessarm_app STATIC
   src/cli/args.cpp
   src/commands/commands.cpp
+  src/commands/arm.cpp
+  src/commands/arm_driver.cpp
+  src/commands/firmware_sim.cpp
   src/commands/perft.cpp
   src/commands/pgn.cpp
   src/commands/vision.cpp
@@ -10,7 +13,8 @@ add_library(chessarm_app STATIC
   src/game/record.cpp
 )
 target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine chessarm::vision nlohmann_json::nlohmann_json)
+target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine chessarm::vision chessarm::arm
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(chessarm_app PRIVATE CHESSARM_VERSION="${PROJECT_VERSION}"
   CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chessarm_target_flags(chessarm_app)

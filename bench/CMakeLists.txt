@@ -9,3 +9,5 @@ target_include_directories(bench_arm_dynamics PRIVATE ${PROJECT_SOURCE_DIR}/test
 chessarm_add_bench(engine_bridge SOURCES engine_bridge.cpp DEPS chessarm::engine chessarm::board)
 # board: perft vs Stockfish go perft on CPW positions, same run (docs/board.md).
 chessarm_add_bench(board_perft SOURCES board_perft.cpp DEPS chessarm::board)
+# arm-driver: pty round trip, streamer cycle and achieved set-point rate vs the emulator (docs/arm_driver.md).
+chessarm_add_bench(arm_driver SOURCES arm_driver.cpp DEPS chessarm::arm)

@@ -14,6 +14,9 @@ const std::vector<Command>& commands() {
        run_engine},
       {"vision", "board pose from AprilTags, square reading, move from two images", run_vision},
       {"replay", "read a recorded game (frames + manifest) into moves and PGN", run_replay},
+      {"arm", "the AR4: connect, state, home, calibrate, move-joints, gripper, park", run_arm},
+      {"firmware-sim", "emulate the AR4 Teensy + gripper Nano on a pty (prints the path)",
+       run_firmware_sim},
   };
   return table;
 }

@@ -25,6 +25,16 @@ int run_pgn(const Args& args);
 int run_engine(const Args& args);
 int run_vision(const Args& args);
 int run_replay(const Args& args);
+int run_arm(const Args& args);
+int run_firmware_sim(const Args& args);
+// arm verbs (app/src/commands/arm_driver.cpp), dispatched by run_arm (arm.cpp)
+int run_arm_connect(const Args& args);
+int run_arm_home(const Args& args);
+int run_arm_calibrate(const Args& args);
+int run_arm_state(const Args& args);
+int run_arm_move_joints(const Args& args);
+int run_arm_gripper(const Args& args);
+int run_arm_park(const Args& args);
 // (one declaration per subcommand; keep in the order of commands.cpp)
 
 }  // namespace chessarm::app
