@@ -14,10 +14,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <sstream>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -147,8 +147,8 @@ void BM_PerftVsStockfish(benchmark::State& state, const char* fen, int depth) {
     state.counters["ratio"] = nps / sf_nps;
     state.counters["nodes"] = static_cast<double>(ours_nodes / state.iterations());
     if (sf_cpu > 0 && ours_cpu > 0) {
-      state.counters["ratio_cpu"] = (static_cast<double>(ours_nodes) / ours_cpu) /
-                                    (static_cast<double>(sf_nodes) / sf_cpu);
+      state.counters["ratio_cpu"] =
+          (static_cast<double>(ours_nodes) / ours_cpu) / (static_cast<double>(sf_nodes) / sf_cpu);
     }
   }
 }
@@ -156,16 +156,19 @@ void BM_PerftVsStockfish(benchmark::State& state, const char* fen, int depth) {
 // Chess Programming Wiki "Perft Results" positions 1, 2, 3, 5.
 BENCHMARK_CAPTURE(BM_PerftVsStockfish, start_d5,
                   "rnbqkbnr/pppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1", 5)
-    ->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PerftVsStockfish, kiwipete_d4,
                   "r3k2r/p1ppqpb1/bn2pnp1/3PN3/1p2P3/2N2Q1p/PPPBBPPP/R3K2R w KQkq - 0 1", 4)
-    ->UseManualTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PerftVsStockfish, endgame_d6, "8/2p5/3p4/KP5r/1R3p1k/8/4P1P1/8 w - - 0 1",
-                  6)
-    ->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PerftVsStockfish, endgame_d6, "8/2p5/3p4/KP5r/1R3p1k/8/4P1P1/8 w - - 0 1", 6)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PerftVsStockfish, talkchess_d4,
                   "rnbq1k1r/pp1Pbppp/2p5/8/2B5/8/PPP1NnPP/RNBQK2R w KQ - 1 8", 4)
-    ->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_LegalMoves(benchmark::State& state) {
   const Position pos =

@@ -53,8 +53,7 @@ Bitboard relevant_mask(int s, const int (*dirs)[2]) {
   for (int d = 0; d < 4; ++d) {
     int f = s % 8 + dirs[d][0];
     int r = s / 8 + dirs[d][1];
-    while (f + dirs[d][0] >= 0 && f + dirs[d][0] < 8 && r + dirs[d][1] >= 0 &&
-           r + dirs[d][1] < 8) {
+    while (f + dirs[d][0] >= 0 && f + dirs[d][0] < 8 && r + dirs[d][1] >= 0 && r + dirs[d][1] < 8) {
       result |= bit(r * 8 + f);
       f += dirs[d][0];
       r += dirs[d][1];
@@ -120,7 +119,7 @@ void init_all() {
     const int r = s / 8;
     t.knight[s] = t.king[s] = 0;
     t.pawn[0][s] = t.pawn[1][s] = 0;
-    constexpr int kKnight[8][2] = {{1, 2}, {2, 1}, {2, -1}, {1, -2},
+    constexpr int kKnight[8][2] = {{1, 2},   {2, 1},   {2, -1}, {1, -2},
                                    {-1, -2}, {-2, -1}, {-2, 1}, {-1, 2}};
     for (const auto& d : kKnight) {
       if (f + d[0] >= 0 && f + d[0] < 8 && r + d[1] >= 0 && r + d[1] < 8)

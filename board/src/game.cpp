@@ -8,24 +8,36 @@ namespace chessarm::board {
 
 std::string_view to_string(Termination t) {
   switch (t) {
-    case Termination::kNone: return "none";
-    case Termination::kCheckmate: return "checkmate";
-    case Termination::kStalemate: return "stalemate";
-    case Termination::kInsufficientMaterial: return "insufficient material";
-    case Termination::kFivefoldRepetition: return "fivefold repetition";
-    case Termination::kSeventyFiveMoveRule: return "75-move rule";
-    case Termination::kThreefoldRepetition: return "threefold repetition";
-    case Termination::kFiftyMoveRule: return "50-move rule";
+    case Termination::kNone:
+      return "none";
+    case Termination::kCheckmate:
+      return "checkmate";
+    case Termination::kStalemate:
+      return "stalemate";
+    case Termination::kInsufficientMaterial:
+      return "insufficient material";
+    case Termination::kFivefoldRepetition:
+      return "fivefold repetition";
+    case Termination::kSeventyFiveMoveRule:
+      return "75-move rule";
+    case Termination::kThreefoldRepetition:
+      return "threefold repetition";
+    case Termination::kFiftyMoveRule:
+      return "50-move rule";
   }
   return "?";
 }
 
 std::string_view to_string(GameResult r) {
   switch (r) {
-    case GameResult::kOngoing: return "*";
-    case GameResult::kWhiteWins: return "1-0";
-    case GameResult::kBlackWins: return "0-1";
-    case GameResult::kDraw: return "1/2-1/2";
+    case GameResult::kOngoing:
+      return "*";
+    case GameResult::kWhiteWins:
+      return "1-0";
+    case GameResult::kBlackWins:
+      return "0-1";
+    case GameResult::kDraw:
+      return "1/2-1/2";
   }
   return "*";
 }
@@ -75,10 +87,12 @@ Outcome Game::outcome() const {
     }
     return {Termination::kStalemate, GameResult::kDraw, false};
   }
-  if (pos.insufficient_material()) return {Termination::kInsufficientMaterial, GameResult::kDraw, false};
+  if (pos.insufficient_material())
+    return {Termination::kInsufficientMaterial, GameResult::kDraw, false};
   const int reps = repetition_count();
   if (reps >= 5) return {Termination::kFivefoldRepetition, GameResult::kDraw, false};
-  if (pos.halfmove_clock() >= 150) return {Termination::kSeventyFiveMoveRule, GameResult::kDraw, false};
+  if (pos.halfmove_clock() >= 150)
+    return {Termination::kSeventyFiveMoveRule, GameResult::kDraw, false};
   if (reps >= 3) return {Termination::kThreefoldRepetition, GameResult::kDraw, true};
   if (pos.halfmove_clock() >= 100) return {Termination::kFiftyMoveRule, GameResult::kDraw, true};
   return {};

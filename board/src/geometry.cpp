@@ -15,8 +15,17 @@ std::string num(double v) {
   return os.str();
 }
 
+[[noreturn]] void invalid_text(const std::string& field, const std::string& value,
+                               const std::string& rule) {
+  throw std::invalid_argument("board." + field + " = " + value + ": " + rule);
+}
+
 [[noreturn]] void invalid(const std::string& field, double value, const std::string& rule) {
-  throw std::invalid_argument("board." + field + " = " + num(value) + ": " + rule);
+  invalid_text(field, num(value), rule);
+}
+
+std::string point(const Point3& p) {
+  return "(" + num(p.x) + ", " + num(p.y) + ", " + num(p.z) + ")";
 }
 
 void require_positive(const std::string& field, double v) {
@@ -44,7 +53,7 @@ std::vector<TagPlacement> BoardGeometry::default_tags(double square_size_m, doub
   const double lo = border_width_m / 2.0;
   const double hi = l - border_width_m / 2.0;
   const double mid = l / 2.0;
-  const double xy[8][2] = {{lo, lo}, {hi, lo}, {hi, hi}, {lo, hi},
+  const double xy[8][2] = {{lo, lo},  {hi, lo},  {hi, hi},  {lo, hi},
                            {mid, lo}, {hi, mid}, {mid, hi}, {lo, mid}};
   std::vector<TagPlacement> tags;
   for (int id = 0; id < 8; ++id) {
@@ -53,8 +62,7 @@ std::vector<TagPlacement> BoardGeometry::default_tags(double square_size_m, doub
   return tags;
 }
 
-std::vector<Point3> BoardGeometry::default_tray_slots(double square_size_m,
-                                                      double border_width_m) {
+std::vector<Point3> BoardGeometry::default_tray_slots(double square_size_m, double border_width_m) {
   const double l = 8.0 * square_size_m + 2.0 * border_width_m;
   constexpr double kPitch = 0.045;
   std::vector<Point3> slots;
@@ -142,30 +150,33 @@ void BoardGeometry::validate() const {
     }
     for (const Point3& c : tag_corners_B(t)) {
       if (c.x < -1e-9 || c.y < -1e-9 || c.x > l + 1e-9 || c.y > l + 1e-9)
-        invalid(f + "p_BM", t.p_BM.x, "tag corner (" + num(c.x) + ", " + num(c.y) +
-                                          ") lies outside the board outline [0, " + num(l) + "]");
+        invalid_text(f + "p_BM", point(t.p_BM),
+                "tag corner (" + num(c.x) + ", " + num(c.y) +
+                    ") lies outside the board outline [0, " + num(l) + "]");
       if (c.x > inner_lo + 1e-9 && c.x < inner_hi - 1e-9 && c.y > inner_lo + 1e-9 &&
           c.y < inner_hi - 1e-9)
-        invalid(f + "p_BM", t.p_BM.x, "tag corner (" + num(c.x) + ", " + num(c.y) +
-                                          ") covers the squares; tags must lie in the border");
+        invalid_text(f + "p_BM", point(t.p_BM),
+                "tag corner (" + num(c.x) + ", " + num(c.y) +
+                    ") covers the squares; tags must lie in the border");
     }
     for (size_t j = 0; j < i; ++j) {
       const double dx = tags[j].p_BM.x - t.p_BM.x;
       const double dy = tags[j].p_BM.y - t.p_BM.y;
       const double min_d = (tags[j].size_m + t.size_m) / 2.0;
       if (std::abs(dx) < min_d && std::abs(dy) < min_d)
-        invalid(f + "p_BM", t.p_BM.x, "overlaps tags[" + std::to_string(j) + "]");
+        invalid_text(f + "p_BM", point(t.p_BM), "overlaps tags[" + std::to_string(j) + "]");
     }
   }
   double max_base = 0.0;
   for (const auto& d : pieces) max_base = std::max(max_base, d.base_diameter_m);
   auto check_slot = [&](const std::string& f, const Point3& p) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      invalid(f, p.x, "coordinates must be finite");
+      invalid_text(f, point(p), "coordinates must be finite");
     const double r = max_base / 2.0;
     if (p.x > -r && p.x < l + r && p.y > -r && p.y < l + r)
-      invalid(f, p.x, "slot at (" + num(p.x) + ", " + num(p.y) +
-                          ") is on or too close to the board outline [0, " + num(l) + "]");
+      invalid_text(f, point(p),
+                   "is on or within one base radius of the board outline [0, " + num(l) +
+                       "] m (slots must lie outside the board)");
   };
   std::vector<Point3> all;
   for (size_t i = 0; i < tray_slots_B.size(); ++i) {
@@ -174,10 +185,11 @@ void BoardGeometry::validate() const {
   }
   for (size_t i = 0; i < reserve_slots.size(); ++i) {
     check_slot("reserve_slots[" + std::to_string(i) + "].p_B", reserve_slots[i].p_B);
-    if (reserve_slots[i].piece.type == PieceType::kKing || reserve_slots[i].piece.type == PieceType::kPawn)
-      invalid("reserve_slots[" + std::to_string(i) + "].piece",
-              static_cast<double>(reserve_slots[i].piece.type),
-              "must be a knight, bishop, rook or queen (promotion pieces)");
+    if (reserve_slots[i].piece.type == PieceType::kKing ||
+        reserve_slots[i].piece.type == PieceType::kPawn)
+      invalid_text("reserve_slots[" + std::to_string(i) + "].piece",
+                   reserve_slots[i].piece.name(),
+                   "must be a knight, bishop, rook or queen (promotion pieces)");
     all.push_back(reserve_slots[i].p_B);
   }
   for (size_t i = 0; i < all.size(); ++i) {
@@ -189,8 +201,10 @@ void BoardGeometry::validate() const {
                      ? "tray_slots_B[" + std::to_string(k) + "]"
                      : "reserve_slots[" + std::to_string(k - tray_slots_B.size()) + "].p_B";
         };
-        invalid(name(i), d, "distance to " + name(j) + " must be >= the largest base diameter " +
-                                num(max_base) + " m");
+        invalid_text(name(i), point(all[i]),
+                     "only " + num(d) + " m from " + name(j) +
+                         " (slots must be at least the largest base diameter " + num(max_base) +
+                         " m apart)");
       }
     }
   }

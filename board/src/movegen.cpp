@@ -80,7 +80,8 @@ int generate_legal(const Position& p, MoveList* list) {
 
   // Pinned own pieces: exactly one piece between the king and an enemy slider on its line.
   Bitboard pinned = 0;
-  Bitboard snipers = (rook_attacks(ksq, enemy) & their_rq) | (bishop_attacks(ksq, enemy) & their_bq);
+  Bitboard snipers =
+      (rook_attacks(ksq, enemy) & their_rq) | (bishop_attacks(ksq, enemy) & their_bq);
   while (snipers != 0) {
     const int s = pop_lsb(snipers);
     const Bitboard blockers = g_tables.between[ksq][s] & occ;
@@ -169,11 +170,11 @@ int generate_legal(const Position& p, MoveList* list) {
     while (candidates != 0) {
       const int s = pop_lsb(candidates);
       const Bitboard after = (occ ^ bit(s) ^ bit(victim)) | bit(ep);
-      const Bitboard attackers =
-          (rook_attacks(ksq, after) & their_rq) | (bishop_attacks(ksq, after) & their_bq) |
-          (g_tables.knight[ksq] & A::pieces(p, them, PieceType::kKnight)) |
-          (g_tables.pawn[static_cast<int>(us)][ksq] & A::pieces(p, them, PieceType::kPawn) &
-           ~bit(victim));
+      const Bitboard attackers = (rook_attacks(ksq, after) & their_rq) |
+                                 (bishop_attacks(ksq, after) & their_bq) |
+                                 (g_tables.knight[ksq] & A::pieces(p, them, PieceType::kKnight)) |
+                                 (g_tables.pawn[static_cast<int>(us)][ksq] &
+                                  A::pieces(p, them, PieceType::kPawn) & ~bit(victim));
       if (attackers == 0) out.one(s, ep, kEnPassant);
     }
   }

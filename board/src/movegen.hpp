@@ -55,9 +55,7 @@ struct PositionAccess {
   static Bitboard pieces(const Position& p, Color c, PieceType t) {
     return p.by_color_[static_cast<int>(c)] & p.by_type_[static_cast<int>(t)];
   }
-  static int king_square(const Position& p, Color c) {
-    return lsb(pieces(p, c, PieceType::kKing));
-  }
+  static int king_square(const Position& p, Color c) { return lsb(pieces(p, c, PieceType::kKing)); }
   static int ep(const Position& p) { return p.ep_; }
   static uint64_t raw_key(const Position& p) { return p.key_; }
 
@@ -121,13 +119,20 @@ struct PositionAccess {
   // Castling-rights mask per square: moving from or to it clears these rights.
   static uint8_t castling_keep(int s) {
     switch (s) {
-      case 0: return static_cast<uint8_t>(~kWhiteQueenside & 15);
-      case 4: return static_cast<uint8_t>(~(kWhiteKingside | kWhiteQueenside) & 15);
-      case 7: return static_cast<uint8_t>(~kWhiteKingside & 15);
-      case 56: return static_cast<uint8_t>(~kBlackQueenside & 15);
-      case 60: return static_cast<uint8_t>(~(kBlackKingside | kBlackQueenside) & 15);
-      case 63: return static_cast<uint8_t>(~kBlackKingside & 15);
-      default: return 15;
+      case 0:
+        return static_cast<uint8_t>(~kWhiteQueenside & 15);
+      case 4:
+        return static_cast<uint8_t>(~(kWhiteKingside | kWhiteQueenside) & 15);
+      case 7:
+        return static_cast<uint8_t>(~kWhiteKingside & 15);
+      case 56:
+        return static_cast<uint8_t>(~kBlackQueenside & 15);
+      case 60:
+        return static_cast<uint8_t>(~(kBlackKingside | kBlackQueenside) & 15);
+      case 63:
+        return static_cast<uint8_t>(~kBlackKingside & 15);
+      default:
+        return 15;
     }
   }
 

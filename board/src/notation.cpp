@@ -17,8 +17,7 @@ std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
 
 bool is_castling(const Position& pos, const Move& m) {
   const auto piece = pos.piece_on(m.from);
-  return piece && piece->type == PieceType::kKing &&
-         std::abs(m.to.file() - m.from.file()) == 2;
+  return piece && piece->type == PieceType::kKing && std::abs(m.to.file() - m.from.file()) == 2;
 }
 
 }  // namespace
@@ -43,38 +42,53 @@ Expected<Move, NotationError> parse_uci(const Position& pos, std::string_view te
   if (text.size() == 5) {
     const char c = text[4];
     switch (c) {
-      case 'n': case 'N': m.promotion = PieceType::kKnight; break;
-      case 'b': case 'B': m.promotion = PieceType::kBishop; break;
-      case 'r': case 'R': m.promotion = PieceType::kRook; break;
-      case 'q': case 'Q': m.promotion = PieceType::kQueen; break;
-      default: return syntax("promotion letter " + quoted(text.substr(4)) + " must be n, b, r or q");
+      case 'n':
+      case 'N':
+        m.promotion = PieceType::kKnight;
+        break;
+      case 'b':
+      case 'B':
+        m.promotion = PieceType::kBishop;
+        break;
+      case 'r':
+      case 'R':
+        m.promotion = PieceType::kRook;
+        break;
+      case 'q':
+      case 'Q':
+        m.promotion = PieceType::kQueen;
+        break;
+      default:
+        return syntax("promotion letter " + quoted(text.substr(4)) + " must be n, b, r or q");
     }
   }
   if (pos.is_legal(m)) return m;
   const std::string prefix = "UCI move " + quoted(text) + " is illegal in " + pos.to_fen() + ": ";
   const auto piece = pos.piece_on(m.from);
-  if (!piece) return fail(NotationErrorCode::kIllegal, prefix + "no piece on " + m.from.to_string());
+  if (!piece)
+    return fail(NotationErrorCode::kIllegal, prefix + "no piece on " + m.from.to_string());
   if (piece->color != pos.side_to_move())
-    return fail(NotationErrorCode::kIllegal, prefix + "the " + piece->name() + " on " +
-                                                 m.from.to_string() + " is not " +
-                                                 std::string(to_string(pos.side_to_move())) +
-                                                 "'s (side to move)");
+    return fail(NotationErrorCode::kIllegal,
+                prefix + "the " + piece->name() + " on " + m.from.to_string() + " is not " +
+                    std::string(to_string(pos.side_to_move())) + "'s (side to move)");
   if (!m.promotion) {
     Move q = m;
     q.promotion = PieceType::kQueen;
     if (pos.is_legal(q))
-      return fail(NotationErrorCode::kIllegal, prefix + "a pawn reaching the last rank needs a "
-                                                        "promotion letter (e.g. " +
-                                                        to_uci(q) + ")");
+      return fail(NotationErrorCode::kIllegal, prefix +
+                                                   "a pawn reaching the last rank needs a "
+                                                   "promotion letter (e.g. " +
+                                                   to_uci(q) + ")");
   } else if (piece->type != PieceType::kPawn || (m.to.rank() != 0 && m.to.rank() != 7)) {
-    return fail(NotationErrorCode::kIllegal, prefix + "only a pawn reaching the last rank promotes");
+    return fail(NotationErrorCode::kIllegal,
+                prefix + "only a pawn reaching the last rank promotes");
   }
   if (pos.in_check())
     return fail(NotationErrorCode::kIllegal,
                 prefix + "the " + piece->name() + " cannot go there (and the king is in check)");
-  return fail(NotationErrorCode::kIllegal,
-              prefix + "the " + piece->name() + " on " + m.from.to_string() + " cannot move to " +
-                  m.to.to_string());
+  return fail(NotationErrorCode::kIllegal, prefix + "the " + piece->name() + " on " +
+                                               m.from.to_string() + " cannot move to " +
+                                               m.to.to_string());
 }
 
 std::string to_san(const Position& pos, const Move& m) {
@@ -165,9 +179,9 @@ Expected<Move, NotationError> parse_san(const Position& pos, std::string_view te
   if (!rest.empty()) {
     const char last = rest.back();
     const size_t k = std::string_view("NBRQ").find(static_cast<char>(std::toupper(last)));
-    const bool after_rank = rest.size() >= 2 && (rest[rest.size() - 2] == '8' ||
-                                                  rest[rest.size() - 2] == '1' ||
-                                                  rest[rest.size() - 2] == '=');
+    const bool after_rank =
+        rest.size() >= 2 && (rest[rest.size() - 2] == '8' || rest[rest.size() - 2] == '1' ||
+                             rest[rest.size() - 2] == '=');
     if (k != std::string_view::npos && after_rank && type == PieceType::kPawn) {
       promotion = static_cast<PieceType>(k + 1);
       rest.pop_back();
@@ -214,8 +228,9 @@ Expected<Move, NotationError> parse_san(const Position& pos, std::string_view te
     return fail(NotationErrorCode::kAmbiguous, prefix + "ambiguous, could be " + list);
   }
   if (needs_promotion)
-    return fail(NotationErrorCode::kIllegal, prefix + "a pawn reaching the last rank needs a "
-                                                      "promotion piece (e.g. =Q)");
+    return fail(NotationErrorCode::kIllegal, prefix +
+                                                 "a pawn reaching the last rank needs a "
+                                                 "promotion piece (e.g. =Q)");
   return fail(NotationErrorCode::kIllegal,
               prefix + "no legal " + std::string(to_string(type)) + " move to " + to->to_string());
 }

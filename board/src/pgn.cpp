@@ -80,8 +80,10 @@ class Lexer {
     if (c == '$') {
       advance();
       const size_t start = pos_;
-      while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_]))) advance();
-      if (pos_ == start || pos_ - start > 3) return error(t, "NAG '$' must be followed by 1-3 digits");
+      while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_])))
+        advance();
+      if (pos_ == start || pos_ - start > 3)
+        return error(t, "NAG '$' must be followed by 1-3 digits");
       t.kind = Tok::kNag;
       t.text = std::string(text_.substr(start, pos_ - start));
       return t;
@@ -165,7 +167,8 @@ class Lexer {
   }
   void skip_space() {
     for (;;) {
-      while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) advance();
+      while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_])))
+        advance();
       // "%" in the first column escapes the rest of the line (section 6).
       if (pos_ < text_.size() && text_[pos_] == '%' && col_ == 1) {
         while (pos_ < text_.size() && text_[pos_] != '\n') advance();
@@ -286,9 +289,9 @@ class GameParser {
       if (fen.empty()) return error(cur_, "SetUp \"1\" without a FEN tag");
       auto pos = Position::from_fen(fen);
       if (!pos) {
-        return Unexpected<PgnError>(PgnError{
-            PgnErrorCode::kBadFen, fen_token.line, fen_token.column,
-            location(fen_token) + "bad FEN tag: " + pos.error().message});
+        return Unexpected<PgnError>(
+            PgnError{PgnErrorCode::kBadFen, fen_token.line, fen_token.column,
+                     location(fen_token) + "bad FEN tag: " + pos.error().message});
       }
       game.start = *pos;
     }
@@ -337,7 +340,8 @@ class GameParser {
         }
         case Tok::kSuffix:
         case Tok::kNag: {
-          if (line.nodes.empty()) return error(cur_, "annotation '" + cur_.text + "' before any move");
+          if (line.nodes.empty())
+            return error(cur_, "annotation '" + cur_.text + "' before any move");
           const int nag = cur_.kind == Tok::kNag ? std::stoi(cur_.text) : suffix_nag(cur_.text);
           if (nag == 0 && cur_.kind == Tok::kSuffix)
             return error(cur_, "unknown move suffix '" + cur_.text + "'");
@@ -376,8 +380,9 @@ class GameParser {
           advance();
           return {};
         case Tok::kEnd:
-          return error(cur_, depth > 0 ? "unterminated variation (missing ')')"
-                                       : "missing game termination marker (1-0, 0-1, 1/2-1/2 or *)");
+          return error(cur_, depth > 0
+                                 ? "unterminated variation (missing ')')"
+                                 : "missing game termination marker (1-0, 0-1, 1/2-1/2 or *)");
         case Tok::kLBracket:
           return error(cur_, depth > 0 ? "unterminated variation (missing ')')"
                                        : "tag '[' in movetext: missing game termination marker "
@@ -540,7 +545,7 @@ std::vector<PgnReadResult> read_pgn(std::string_view text) {
 }
 
 std::string write_pgn(const PgnGame& game) {
-  static const char* const kRoster[7] = {"Event", "Site", "Date", "Round",
+  static const char* const kRoster[7] = {"Event", "Site",  "Date",  "Round",
                                          "White", "Black", "Result"};
   std::string out;
   auto tag_line = [&](const std::string& name, const std::string& value) {

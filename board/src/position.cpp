@@ -10,8 +10,8 @@
 
 namespace chessarm::board {
 
-using detail::Bitboard;
 using detail::bit;
+using detail::Bitboard;
 using detail::g_tables;
 using A = detail::PositionAccess;
 
@@ -41,7 +41,8 @@ std::optional<long> parse_counter(std::string_view s) {
   return v;
 }
 
-Unexpected<FenError> fen_fail(FenErrorCode code, const std::string& field, const std::string& what) {
+Unexpected<FenError> fen_fail(FenErrorCode code, const std::string& field,
+                              const std::string& what) {
   return fail(code, "FEN field " + field + ": " + what);
 }
 
@@ -133,16 +134,16 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
       const int kings = detail::popcount(p.pieces(c, PieceType::kKing));
       if (kings != 1)
         return fen_fail(FenErrorCode::kKings, field,
-                        kings == 0 ? "no " + name + " king (must be exactly one)"
-                                   : std::to_string(kings) + " " + name +
-                                         " kings (must be exactly one)");
+                        kings == 0
+                            ? "no " + name + " king (must be exactly one)"
+                            : std::to_string(kings) + " " + name + " kings (must be exactly one)");
       const Bitboard pawns = p.pieces(c, PieceType::kPawn);
       if ((pawns & (detail::kRank1 | detail::kRank8)) != 0) {
-        return fen_fail(FenErrorCode::kPawns, field,
-                        name + " pawn on " +
-                            Square(detail::lsb(pawns & (detail::kRank1 | detail::kRank8)))
-                                .to_string() +
-                            " (pawns cannot stand on rank 1 or 8)");
+        return fen_fail(
+            FenErrorCode::kPawns, field,
+            name + " pawn on " +
+                Square(detail::lsb(pawns & (detail::kRank1 | detail::kRank8))).to_string() +
+                " (pawns cannot stand on rank 1 or 8)");
       }
       const int total = detail::popcount(A::by_color(p, c));
       if (total > 16)
@@ -169,8 +170,8 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
     const int bk = A::king_square(p, Color::kBlack);
     if ((g_tables.king[wk] & bit(bk)) != 0)
       return fen_fail(FenErrorCode::kKings, field,
-                      "the kings on " + Square(wk).to_string() + " and " +
-                          Square(bk).to_string() + " are adjacent");
+                      "the kings on " + Square(wk).to_string() + " and " + Square(bk).to_string() +
+                          " are adjacent");
   }
 
   // Field 2: side to move.
@@ -194,11 +195,12 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
         const size_t i = kOrder.find(ch);
         if (i == std::string_view::npos)
           return fen_fail(FenErrorCode::kCastling, field,
-                          "bad character " + quoted(std::string_view(&ch, 1)) + " in " +
-                              quoted(c) + " (must be '-' or letters of KQkq)");
+                          "bad character " + quoted(std::string_view(&ch, 1)) + " in " + quoted(c) +
+                              " (must be '-' or letters of KQkq)");
         if (i < next)
-          return fen_fail(FenErrorCode::kCastling, field,
-                          quoted(c) + " repeats or misorders rights (write them in the order KQkq)");
+          return fen_fail(
+              FenErrorCode::kCastling, field,
+              quoted(c) + " repeats or misorders rights (write them in the order KQkq)");
         next = i + 1;
         p.castling_ |= static_cast<uint8_t>(1 << i);
       }
@@ -243,8 +245,8 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
       const int want_rank = mover == Color::kWhite ? 2 : 5;
       if (sq->rank() != want_rank)
         return fen_fail(FenErrorCode::kEnPassant, field,
-                        quoted(e) + " must be on rank " + std::to_string(want_rank + 1) +
-                            " when " + std::string(to_string(p.side_)) + " is to move");
+                        quoted(e) + " must be on rank " + std::to_string(want_rank + 1) + " when " +
+                            std::string(to_string(p.side_)) + " is to move");
       const int pawn_sq = mover == Color::kWhite ? sq->index() + 8 : sq->index() - 8;
       const int origin = mover == Color::kWhite ? sq->index() - 8 : sq->index() + 8;
       if (p.piece_on(Square(pawn_sq)) != Piece{mover, PieceType::kPawn})
@@ -254,8 +256,7 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
       if (p.piece_on(*sq) || p.piece_on(Square(origin)))
         return fen_fail(FenErrorCode::kEnPassant, field,
                         quoted(e) + " is impossible: " + sq->to_string() + " and " +
-                            Square(origin).to_string() +
-                            " must be empty after a double pawn step");
+                            Square(origin).to_string() + " must be empty after a double pawn step");
       p.ep_ = static_cast<uint8_t>(sq->index());
     }
   }
@@ -267,9 +268,9 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
       return fen_fail(FenErrorCode::kHalfmoveClock, "5 (halfmove clock)",
                       quoted(fields[4]) + " is not an integer in 0..65535");
     if (p.ep_ != 64 && *half != 0)
-      return fen_fail(FenErrorCode::kHalfmoveClock, "5 (halfmove clock)",
-                      quoted(fields[4]) +
-                          " must be 0 when an en passant square is set (a pawn just moved)");
+      return fen_fail(
+          FenErrorCode::kHalfmoveClock, "5 (halfmove clock)",
+          quoted(fields[4]) + " must be 0 when an en passant square is set (a pawn just moved)");
     const auto full = parse_counter(fields[5]);
     if (!full || *full < 1 || *full > 65535)
       return fen_fail(FenErrorCode::kFullmoveNumber, "6 (fullmove number)",
@@ -285,15 +286,16 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
     const Bitboard attackers =
         A::attackers_to(p, their_king, p.occupied()) & A::by_color(p, p.side_);
     if (attackers != 0)
-      return fail(FenErrorCode::kCheck,
-                  "FEN fields 1-2: " + std::string(to_string(them)) + " (not to move) is in check by " +
-                      Square(detail::lsb(attackers)).to_string() + "; impossible position");
+      return fail(FenErrorCode::kCheck, "FEN fields 1-2: " + std::string(to_string(them)) +
+                                            " (not to move) is in check by " +
+                                            Square(detail::lsb(attackers)).to_string() +
+                                            "; impossible position");
     const Bitboard checkers = A::checkers(p);
     if (detail::popcount(checkers) > 2)
-      return fail(FenErrorCode::kCheck,
-                  "FEN fields 1-2: " + std::string(to_string(p.side_)) + " is in check by " +
-                      std::to_string(detail::popcount(checkers)) +
-                      " pieces (no move can give more than a double check)");
+      return fail(FenErrorCode::kCheck, "FEN fields 1-2: " + std::string(to_string(p.side_)) +
+                                            " is in check by " +
+                                            std::to_string(detail::popcount(checkers)) +
+                                            " pieces (no move can give more than a double check)");
   }
   if (p.side_ == Color::kBlack) p.key_ ^= g_tables.z_black_to_move;
   return p;

@@ -8,12 +8,18 @@ std::string_view to_string(Color c) { return c == Color::kWhite ? "white" : "bla
 
 std::string_view to_string(PieceType t) {
   switch (t) {
-    case PieceType::kPawn: return "pawn";
-    case PieceType::kKnight: return "knight";
-    case PieceType::kBishop: return "bishop";
-    case PieceType::kRook: return "rook";
-    case PieceType::kQueen: return "queen";
-    case PieceType::kKing: return "king";
+    case PieceType::kPawn:
+      return "pawn";
+    case PieceType::kKnight:
+      return "knight";
+    case PieceType::kBishop:
+      return "bishop";
+    case PieceType::kRook:
+      return "rook";
+    case PieceType::kQueen:
+      return "queen";
+    case PieceType::kKing:
+      return "king";
   }
   return "?";
 }

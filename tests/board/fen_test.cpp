@@ -66,8 +66,8 @@ TEST_CASE("Fen: rejects a rank with nine squares") {
                 FenErrorCode::kPlacement, "rank 8 has more than 8 squares");
   check_rejects("rnbqkbnr/pppppppp/8/8/8/71/PPPPPPPP/RNBQKBNR w KQkq - 0 1",
                 FenErrorCode::kPlacement, "adjacent digits in rank 3");
-  check_rejects("rnbqkbnr/ppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1",
-                FenErrorCode::kPlacement, "rank 7 has 7 squares (must be 8)");
+  check_rejects("rnbqkbnr/ppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1", FenErrorCode::kPlacement,
+                "rank 7 has 7 squares (must be 8)");
   check_rejects("rnbqkbnr/pppppppp/8/8/8/8/PPPPPPPP w KQkq - 0 1", FenErrorCode::kPlacement,
                 "has 7 ranks (must be 8)");
   check_rejects("rnbqkbnr/pppppppp/8/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1",
@@ -102,8 +102,7 @@ TEST_CASE("Fen: rejects a bad side to move and the side not to move in check") {
                 "FEN field 2 (side to move): 'x'");
   check_rejects("7k/8/8/8/8/8/8/K6R w - - 0 1", FenErrorCode::kCheck,
                 "black (not to move) is in check by h1");
-  check_rejects("k7/8/1N6/8/8/8/8/R3K2B b - - 0 1", FenErrorCode::kCheck,
-                "in check by 3 pieces");
+  check_rejects("k7/8/1N6/8/8/8/8/R3K2B b - - 0 1", FenErrorCode::kCheck, "in check by 3 pieces");
   // The side to move may be in check.
   CHECK(Position::from_fen("7k/8/8/8/8/8/8/K6R b - - 0 1").has_value());
 }
@@ -115,10 +114,8 @@ TEST_CASE("Fen: rejects castling rights without king and rook on their squares")
                 "right 'Q' needs the white king on e1 and a rook on a1 (the king is not there)");
   check_rejects("1r2k2r/8/8/8/8/8/8/R3K2R w q - 0 1", FenErrorCode::kCastling,
                 "right 'q' needs the black king on e8 and a rook on a8");
-  check_rejects("r3k2r/8/8/8/8/8/8/R3K2R w KX - 0 1", FenErrorCode::kCastling,
-                "bad character 'X'");
-  check_rejects("r3k2r/8/8/8/8/8/8/R3K2R w kK - 0 1", FenErrorCode::kCastling,
-                "order KQkq");
+  check_rejects("r3k2r/8/8/8/8/8/8/R3K2R w KX - 0 1", FenErrorCode::kCastling, "bad character 'X'");
+  check_rejects("r3k2r/8/8/8/8/8/8/R3K2R w kK - 0 1", FenErrorCode::kCastling, "order KQkq");
   check_rejects("r3k2r/8/8/8/8/8/8/R3K2R w KK - 0 1", FenErrorCode::kCastling, "repeats");
 }
 
@@ -161,8 +158,7 @@ TEST_CASE("Fen: whatever passes validation is safe for the move generator (seede
     std::string board[8];
     for (int r = 0; r < 8; ++r) board[r] = "........";
     const int n = 2 + static_cast<int>(rng() % 14);
-    for (int i = 0; i < n; ++i)
-      board[rng() % 8][rng() % 8] = letters[rng() % letters.size()];
+    for (int i = 0; i < n; ++i) board[rng() % 8][rng() % 8] = letters[rng() % letters.size()];
     // Usually give each side one king so some boards pass.
     if (rng() % 4 != 0) {
       board[rng() % 8][rng() % 8] = 'K';

@@ -1,10 +1,10 @@
+#include "chessarm/board/geometry.hpp"
+
 #include <doctest/doctest.h>
 
 #include <limits>
 #include <stdexcept>
 #include <string>
-
-#include "chessarm/board/geometry.hpp"
 
 using namespace chessarm::board;
 
@@ -89,8 +89,9 @@ TEST_CASE("Geometry: validate names the field, the value and the rule") {
   CHECK(rejection(g).rfind("board.border_width_m = 0: must be", 0) == 0);
   g = BoardGeometry();
   g.pieces[static_cast<size_t>(PieceType::kQueen)].grasp_height_m = 0.07;
-  CHECK(rejection(g) == "board.pieces.queen.grasp_height_m = 0.07: must be below the piece "
-                        "height 0.065 m");
+  CHECK(rejection(g) ==
+        "board.pieces.queen.grasp_height_m = 0.07: must be below the piece "
+        "height 0.065 m");
   g = BoardGeometry();
   g.pieces[static_cast<size_t>(PieceType::kRook)].base_diameter_m = 0.05;
   CHECK(rejection(g).find("board.pieces.rook.base_diameter_m = 0.05: must be smaller") == 0);
@@ -99,20 +100,24 @@ TEST_CASE("Geometry: validate names the field, the value and the rule") {
   CHECK(rejection(g) == "board.tags[3].id = 1: duplicates tags[1].id");
   g = BoardGeometry();
   g.tags[4].p_BM.y = 0.06;  // into the squares
+  CHECK(rejection(g).find("board.tags[4].p_BM = (0.195, 0.06, 0): tag corner") == 0);
   CHECK(rejection(g).find("covers the squares") != std::string::npos);
   g = BoardGeometry();
   g.tags[4].size_m = 0.05;  // wider than the border
   CHECK(rejection(g).find("board.tags[4].") == 0);
   g = BoardGeometry();
   g.tray_slots_B[5] = {0.2, 0.2, 0.0};
-  CHECK(rejection(g).find("board.tray_slots_B[5] = 0.2: slot at (0.2, 0.2) is on or too close "
-                          "to the board outline") == 0);
+  CHECK(rejection(g) == "board.tray_slots_B[5] = (0.2, 0.2, 0): is on or within one base "
+                        "radius of the board outline [0, 0.39] m (slots must lie outside the "
+                        "board)");
   g = BoardGeometry();
   g.tray_slots_B[1] = g.tray_slots_B[0];
-  CHECK(rejection(g).find("board.tray_slots_B[1] = 0: distance to tray_slots_B[0]") == 0);
+  CHECK(rejection(g).find("board.tray_slots_B[1] = (0.42, 0.36, 0): only 0 m from "
+                          "tray_slots_B[0]") == 0);
   g = BoardGeometry();
   g.reserve_slots[0].piece.type = PieceType::kKing;
-  CHECK(rejection(g).find("board.reserve_slots[0].piece") == 0);
+  CHECK(rejection(g) == "board.reserve_slots[0].piece = white king: must be a knight, bishop, "
+                        "rook or queen (promotion pieces)");
   g = BoardGeometry();
   g.thickness_m = std::numeric_limits<double>::quiet_NaN();
   CHECK(rejection(g).find("board.thickness_m = nan") == 0);

@@ -1,8 +1,9 @@
+#include "chessarm/board/notation.hpp"
+
 #include <doctest/doctest.h>
 
 #include <string>
 
-#include "chessarm/board/notation.hpp"
 #include "chessarm/board/position.hpp"
 #include "test_util.hpp"
 

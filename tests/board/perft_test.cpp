@@ -1,19 +1,19 @@
 // Perft node counts of the Chess Programming Wiki "Perft Results" positions 1-6
 // (https://www.chessprogramming.org/Perft_Results), cross-checked there against several
 // independent engines. Fast depths run by default, deeper ones in the "slow" suite.
+#include "chessarm/board/perft.hpp"
+
 #include <doctest/doctest.h>
 
 #include <cstdint>
-#include <string>
-#include <vector>
-
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "chessarm/board/notation.hpp"
-#include "chessarm/board/perft.hpp"
 #include "chessarm/board/position.hpp"
 #include "test_util.hpp"
 
@@ -29,15 +29,20 @@ struct PerftCase {
 
 const std::vector<PerftCase>& cases() {
   static const std::vector<PerftCase> k = {
-      {"1 initial", "rnbqkbnr/pppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1",
+      {"1 initial",
+       "rnbqkbnr/pppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1",
        {20, 400, 8902, 197281, 4865609, 119060324}},
-      {"2 kiwipete", "r3k2r/p1ppqpb1/bn2pnp1/3PN3/1p2P3/2N2Q1p/PPPBBPPP/R3K2R w KQkq - 0 1",
+      {"2 kiwipete",
+       "r3k2r/p1ppqpb1/bn2pnp1/3PN3/1p2P3/2N2Q1p/PPPBBPPP/R3K2R w KQkq - 0 1",
        {48, 2039, 97862, 4085603, 193690690}},
-      {"3 endgame", "8/2p5/3p4/KP5r/1R3p1k/8/4P1P1/8 w - - 0 1",
+      {"3 endgame",
+       "8/2p5/3p4/KP5r/1R3p1k/8/4P1P1/8 w - - 0 1",
        {14, 191, 2812, 43238, 674624, 11030083, 178633661}},
-      {"4 promotions", "r3k2r/Pppp1ppp/1b3nbN/nP6/BBP1P3/q4N2/Pp1P2PP/R2Q1RK1 w kq - 0 1",
+      {"4 promotions",
+       "r3k2r/Pppp1ppp/1b3nbN/nP6/BBP1P3/q4N2/Pp1P2PP/R2Q1RK1 w kq - 0 1",
        {6, 264, 9467, 422333, 15833292}},
-      {"5 talkchess", "rnbq1k1r/pp1Pbppp/2p5/8/2B5/8/PPP1NnPP/RNBQK2R w KQ - 1 8",
+      {"5 talkchess",
+       "rnbq1k1r/pp1Pbppp/2p5/8/2B5/8/PPP1NnPP/RNBQK2R w KQ - 1 8",
        {44, 1486, 62379, 2103487, 89941194}},
       {"6 steven edwards",
        "r4rk1/1pp1qppp/p1np1n2/2b1p1B1/2B1P1b1/P1NP1N2/1PP1QPPP/R4RK1 w - - 0 10",
@@ -83,7 +88,8 @@ std::vector<std::map<std::string, uint64_t>> stockfish_divide(const std::vector<
   const std::string script = std::string(CHESSARM_BINARY_DIR) + "/board_perft_stockfish.in";
   {
     std::ofstream out(script);
-    for (const Position& p : ps) out << "position fen " << p.to_fen() << "\ngo perft " << depth << "\n";
+    for (const Position& p : ps)
+      out << "position fen " << p.to_fen() << "\ngo perft " << depth << "\n";
     out << "quit\n";
   }
   const std::string cmd = "/usr/games/stockfish < " + script + " 2>&1";
@@ -98,7 +104,8 @@ std::vector<std::map<std::string, uint64_t>> stockfish_divide(const std::vector<
       continue;
     }
     const auto colon = l.find(": ");
-    if (colon == 4 || colon == 5) result.back()[l.substr(0, colon)] = std::stoull(l.substr(colon + 2));
+    if (colon == 4 || colon == 5)
+      result.back()[l.substr(0, colon)] = std::stoull(l.substr(colon + 2));
   }
   REQUIRE(pclose(pipe) == 0);
   result.pop_back();

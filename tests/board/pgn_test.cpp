@@ -1,3 +1,5 @@
+#include "chessarm/board/pgn.hpp"
+
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -6,7 +8,6 @@
 #include <string>
 
 #include "chessarm/board/notation.hpp"
-#include "chessarm/board/pgn.hpp"
 
 using namespace chessarm::board;
 
@@ -56,7 +57,8 @@ TEST_CASE("Pgn: reads every feature of the test file") {
   CHECK(g.tag("Site") == "C:\\games\\lab");
   CHECK(g.tag("Annotator") == "chessarm");
   CHECK(g.result == "1-0");
-  CHECK(g.mainline.comments_before == std::vector<std::string>{"Opening comment before the first move."});
+  CHECK(g.mainline.comments_before ==
+        std::vector<std::string>{"Opening comment before the first move."});
   REQUIRE(g.mainline.nodes.size() == 85);
   // 3. Bb5 {comment over two lines}
   CHECK(g.mainline.nodes[4].san == "Bb5");
@@ -81,11 +83,11 @@ TEST_CASE("Pgn: reads every feature of the test file") {
 
   const PgnGame& g2 = games[1];
   CHECK(g2.result == "0-1");
-  CHECK(g2.mainline.nodes[4].san == "dxe6");       // en passant
-  CHECK(g2.mainline.nodes[6].san == "exf7+");      // '+' added on output
-  CHECK(g2.mainline.nodes[8].san == "fxg8=Q");     // read as fxg8Q
+  CHECK(g2.mainline.nodes[4].san == "dxe6");    // en passant
+  CHECK(g2.mainline.nodes[6].san == "exf7+");   // '+' added on output
+  CHECK(g2.mainline.nodes[8].san == "fxg8=Q");  // read as fxg8Q
   CHECK(g2.mainline.nodes[17].san == "Rgf8");
-  CHECK(g2.mainline.nodes[18].san == "O-O-O");     // read as 0-0-0
+  CHECK(g2.mainline.nodes[18].san == "O-O-O");  // read as 0-0-0
   CHECK(g2.mainline.nodes[21].nags == std::vector<int>{4});
 
   const PgnGame& g3 = games[2];
@@ -119,7 +121,8 @@ TEST_CASE("Pgn: export puts the Seven Tag Roster first, wraps at 80 columns, num
   std::string line;
   std::vector<std::string> lines;
   while (std::getline(in, line)) lines.push_back(line);
-  const char* roster[] = {"[Event ", "[Site ", "[Date ", "[Round ", "[White ", "[Black ", "[Result "};
+  const char* roster[] = {"[Event ", "[Site ",  "[Date ",  "[Round ",
+                          "[White ", "[Black ", "[Result "};
   for (int i = 0; i < 7; ++i) CHECK(lines[static_cast<size_t>(i)].rfind(roster[i], 0) == 0);
   CHECK(lines[7] == "[SetUp \"1\"]");
   CHECK(lines[8] == "[FEN \"4k3/1P6/8/8/3pP3/8/8/4K3 b - e3 0 40\"]");

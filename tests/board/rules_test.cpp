@@ -210,9 +210,9 @@ TEST_CASE("Rules: insufficient material, including bishops all on one square col
   CHECK(fen("k7/8/8/8/8/8/8/K7 w - - 0 1").insufficient_material());
   CHECK(fen("k7/8/8/8/8/8/8/KN6 w - - 0 1").insufficient_material());
   CHECK(fen("k7/8/8/8/8/8/8/KB6 w - - 0 1").insufficient_material());
-  CHECK(fen("kb6/8/8/8/8/8/8/K1B5 w - - 0 1").insufficient_material());       // b8, c1: dark
-  CHECK(fen("k7/8/8/8/8/8/8/K1B1B1B1 w - - 0 1").insufficient_material());    // all dark
-  CHECK_FALSE(fen("k1b5/8/8/8/8/8/8/K1B5 w - - 0 1").insufficient_material()); // c8 light
+  CHECK(fen("kb6/8/8/8/8/8/8/K1B5 w - - 0 1").insufficient_material());         // b8, c1: dark
+  CHECK(fen("k7/8/8/8/8/8/8/K1B1B1B1 w - - 0 1").insufficient_material());      // all dark
+  CHECK_FALSE(fen("k1b5/8/8/8/8/8/8/K1B5 w - - 0 1").insufficient_material());  // c8 light
   CHECK_FALSE(fen("k7/8/8/8/8/8/8/KNN5 w - - 0 1").insufficient_material());
   CHECK_FALSE(fen("kn6/8/8/8/8/8/8/KB6 w - - 0 1").insufficient_material());
   CHECK_FALSE(fen("k7/8/8/8/8/8/P7/K7 w - - 0 1").insufficient_material());

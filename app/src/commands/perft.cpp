@@ -1,11 +1,12 @@
 // chessarm perft DEPTH [--fen FEN] [--divide] [--json]: legal move tree node counts.
+#include "chessarm/board/perft.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "chessarm/board/notation.hpp"
-#include "chessarm/board/perft.hpp"
 #include "chessarm/board/position.hpp"
 #include "cli/args.hpp"
 #include "commands/commands.hpp"
@@ -16,8 +17,9 @@ int run_perft(const Args& args) {
   cli::ArgParser p("perft",
                    "count the leaf nodes of the legal move tree to DEPTH plies (bulk counting)");
   p.positional("DEPTH", "plies, 0..12")
-      .list("fen", "FEN", "start position (default: the initial position); quote it or give "
-                          "its six fields as separate words")
+      .list("fen", "FEN",
+            "start position (default: the initial position); quote it or give "
+            "its six fields as separate words")
       .flag("divide", "one line 'move: count' per root move (UCI), then the total")
       .flag("json", "print {\"fen\", \"depth\", \"nodes\", \"seconds\", \"divide\"} as JSON");
   p.parse(args);

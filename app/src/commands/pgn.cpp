@@ -1,19 +1,19 @@
 // chessarm pgn FILE... [--check] [--json]: parse PGN files, re-emit in export format.
+#include "chessarm/board/pgn.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
-#include "chessarm/board/pgn.hpp"
 #include "cli/args.hpp"
 #include "commands/commands.hpp"
 
 namespace chessarm::app {
 
 int run_pgn(const Args& args) {
-  cli::ArgParser p("pgn",
-                   "parse every game of the PGN files and re-emit it in PGN export format");
+  cli::ArgParser p("pgn", "parse every game of the PGN files and re-emit it in PGN export format");
   p.positional("FILE", "PGN file(s)", true, true)
       .flag("check", "only report per game 'OK' or the error with line and column")
       .flag("json", "print one JSON array of {file, game, first_line, ok, error|pgn}");
@@ -46,7 +46,9 @@ int run_pgn(const Args& args) {
     for (const auto& r : results) {
       ++index;
       if (json) {
-        nlohmann::json g = {{"file", file}, {"game", index}, {"first_line", r.first_line},
+        nlohmann::json g = {{"file", file},
+                            {"game", index},
+                            {"first_line", r.first_line},
                             {"ok", r.game.has_value()}};
         if (r.game) {
           g["moves"] = r.game->mainline.nodes.size();

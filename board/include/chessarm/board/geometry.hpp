@@ -59,10 +59,10 @@ struct TagPlacement {
 
 /// Physical size of one piece type (a solid of revolution for rendering and collision).
 struct PieceDimensions {
-  double height_m = 0.05;         ///< overall height above the surface
-  double grasp_height_m = 0.03;   ///< height above the surface where the gripper closes
-  double base_diameter_m = 0.025; ///< diameter of the base disc
-  double grasp_diameter_m = 0.015;///< diameter at the grasp height (gripper closing width)
+  double height_m = 0.05;           ///< overall height above the surface
+  double grasp_height_m = 0.03;     ///< height above the surface where the gripper closes
+  double base_diameter_m = 0.025;   ///< diameter of the base disc
+  double grasp_diameter_m = 0.015;  ///< diameter at the grasp height (gripper closing width)
 };
 
 /// A slot for a spare piece used for promotions.
@@ -74,9 +74,9 @@ struct ReserveSlot {
 /// The physical board and its surroundings. Defaults describe a 40 mm-square tournament-style
 /// board; every field can be set from config, then validate() checks it.
 struct BoardGeometry {
-  double square_size_m = 0.040;  ///< side of one square
-  double border_width_m = 0.035; ///< width of the frame around the 8x8 squares (tags live here)
-  double thickness_m = 0.012;    ///< board thickness (board occupies z in [-thickness, 0])
+  double square_size_m = 0.040;   ///< side of one square
+  double border_width_m = 0.035;  ///< width of the frame around the 8x8 squares (tags live here)
+  double thickness_m = 0.012;     ///< board thickness (board occupies z in [-thickness, 0])
   /// Indexed by PieceType (pawn, knight, bishop, rook, queen, king). Defaults scaled from the
   /// FIDE Handbook C.02 "Standards of Chess Equipment" proportions (king height about 2 square
   /// sides for 40 mm squares would be too tall for the gripper; we use 75 mm, base diameter

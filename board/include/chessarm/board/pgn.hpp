@@ -27,10 +27,10 @@ struct PgnLine;
 /// One move in a line, with its annotations and the alternatives to it.
 struct PgnNode {
   Move move;
-  std::string san;                   ///< as written by to_san (strict), not as read
-  std::vector<int> nags;             ///< numeric annotation glyphs, e.g. 1 for "!"
-  std::vector<std::string> comments; ///< comments after the move, in order
-  std::vector<PgnLine> variations;   ///< alternatives to this move, each from the same position
+  std::string san;                    ///< as written by to_san (strict), not as read
+  std::vector<int> nags;              ///< numeric annotation glyphs, e.g. 1 for "!"
+  std::vector<std::string> comments;  ///< comments after the move, in order
+  std::vector<PgnLine> variations;    ///< alternatives to this move, each from the same position
 };
 
 /// A sequence of moves (the main line, or a variation).
@@ -57,10 +57,10 @@ struct PgnGame {
 };
 
 enum class PgnErrorCode {
-  kSyntax,      ///< bad token, unterminated string/comment/variation, bad tag pair
-  kIllegalMove, ///< a SAN token that is not a legal move (or is ambiguous) in its position
-  kBadFen,      ///< the FEN tag does not validate
-  kNoGame,      ///< nothing but whitespace/comments
+  kSyntax,       ///< bad token, unterminated string/comment/variation, bad tag pair
+  kIllegalMove,  ///< a SAN token that is not a legal move (or is ambiguous) in its position
+  kBadFen,       ///< the FEN tag does not validate
+  kNoGame,       ///< nothing but whitespace/comments
 };
 
 /// A failed game: where (1-based line and column of the offending token in the input) and

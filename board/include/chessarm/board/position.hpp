@@ -45,14 +45,14 @@ enum CastlingRight : uint8_t {
 
 /// What a (legal) move does, for the arm's pick-and-place planner and for vision.
 struct MoveInfo {
-  Piece moved;                          ///< the piece that moves (the pawn for a promotion)
-  std::optional<Piece> captured;        ///< the captured piece, if any
-  std::optional<Square> captured_square;///< where it stood: `to`, or beside it for en passant
+  Piece moved;                            ///< the piece that moves (the pawn for a promotion)
+  std::optional<Piece> captured;          ///< the captured piece, if any
+  std::optional<Square> captured_square;  ///< where it stood: `to`, or beside it for en passant
   bool en_passant = false;
   bool castling = false;
-  std::optional<Square> rook_from;      ///< castling only: h1/a1/h8/a8
-  std::optional<Square> rook_to;        ///< castling only: f1/d1/f8/d8
-  std::optional<PieceType> promotion;   ///< the piece the pawn becomes
+  std::optional<Square> rook_from;     ///< castling only: h1/a1/h8/a8
+  std::optional<Square> rook_to;       ///< castling only: f1/d1/f8/d8
+  std::optional<PieceType> promotion;  ///< the piece the pawn becomes
   bool gives_check = false;
 };
 
@@ -136,7 +136,7 @@ class Position {
   uint64_t key_ = 0;                 // Zobrist without the en passant file
   Color side_ = Color::kWhite;
   uint8_t castling_ = 0;
-  uint8_t ep_ = 64;                  // 64 = none
+  uint8_t ep_ = 64;  // 64 = none
   uint16_t halfmove_ = 0;
   uint16_t fullmove_ = 1;
 };
