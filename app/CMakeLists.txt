@@ -10,6 +10,8 @@ add_library(chessarm_app STATIC
   src/commands/vision.cpp
   src/commands/replay.cpp
   src/commands/engine.cpp
+  src/commands/render.cpp
+  src/commands/calibrate.cpp
   src/game/record.cpp
 )
 target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

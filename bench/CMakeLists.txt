@@ -11,3 +11,5 @@ chessarm_add_bench(engine_bridge SOURCES engine_bridge.cpp DEPS chessarm::engine
 chessarm_add_bench(board_perft SOURCES board_perft.cpp DEPS chessarm::board)
 # arm-driver: pty round trip, streamer cycle and achieved set-point rate vs the emulator (docs/arm_driver.md).
 chessarm_add_bench(arm_driver SOURCES arm_driver.cpp DEPS chessarm::arm)
+# vision-render: simulated camera frame time, 1280x720 (docs/vision_render.md).
+chessarm_add_bench(vision_render SOURCES vision_render.cpp DEPS chessarm::vision chessarm::board)

@@ -541,4 +541,45 @@ cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraMod
   return cache.finish(img, camera_in, o);
 }
 
+std::vector<Eigen::Isometry3d> calibration_views(const ChessboardTarget& target,
+                                                 const CameraModel& camera, int n, uint64_t seed) {
+  camera.validate();
+  if (n < 0) throw std::invalid_argument("calibration_views: n = " + std::to_string(n) + ": must be >= 0");
+  const double sq = target.square_m;
+  const double w = (target.inner_cols + 3) * sq, h = (target.inner_rows + 3) * sq;  // paper
+  const Eigen::Vector3d centre_T(0.5 * (target.inner_cols - 1) * sq,
+                                 0.5 * (target.inner_rows - 1) * sq, 0.0);
+  const std::array<Eigen::Vector3d, 4> paper = {
+      Eigen::Vector3d(-2 * sq, -2 * sq, 0), Eigen::Vector3d((target.inner_cols + 1) * sq, -2 * sq, 0),
+      Eigen::Vector3d((target.inner_cols + 1) * sq, (target.inner_rows + 1) * sq, 0),
+      Eigen::Vector3d(-2 * sq, (target.inner_rows + 1) * sq, 0)};
+  cv::RNG rng(seed);
+  std::vector<Eigen::Isometry3d> views;
+  const double W = camera.width_px, H = camera.height_px;
+  int attempts = 0;
+  while (static_cast<int>(views.size()) < n) {
+    if (++attempts > 2000 * (n + 1)) {
+      throw std::invalid_argument("calibration_views: a " + std::to_string(w) + " x " +
+                                  std::to_string(h) + " m target does not fit this camera's view");
+    }
+    const double frac = rng.uniform(0.4, 0.75);
+    const double z = camera.fx * std::max(w, h * W / H) / (frac * W);
+    const Eigen::Vector3d dir =
+        camera.ray({rng.uniform(0.25, 0.75) * W, rng.uniform(0.25, 0.75) * H});
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = (Eigen::AngleAxisd(rng.uniform(-0.6, 0.6), Eigen::Vector3d::UnitX()) *
+                  Eigen::AngleAxisd(rng.uniform(-0.6, 0.6), Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(rng.uniform(-0.3, 0.3), Eigen::Vector3d::UnitZ()))
+                     .matrix();
+    X.translation() = dir * z - X.linear() * centre_T;
+    bool inside = true;
+    for (const Eigen::Vector3d& c : paper) {
+      const auto uv = camera.project(X * c);
+      inside = inside && uv && uv->x() > 10 && uv->y() > 10 && uv->x() < W - 10 && uv->y() < H - 10;
+    }
+    if (inside) views.push_back(X);
+  }
+  return views;
+}
+
 }  // namespace chessarm::vision

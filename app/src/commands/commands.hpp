@@ -25,6 +25,8 @@ int run_pgn(const Args& args);
 int run_engine(const Args& args);
 int run_vision(const Args& args);
 int run_replay(const Args& args);
+int run_render(const Args& args);
+int run_calibrate(const Args& args);
 int run_arm(const Args& args);
 int run_firmware_sim(const Args& args);
 // arm verbs (app/src/commands/arm_driver.cpp), dispatched by run_arm (arm.cpp)

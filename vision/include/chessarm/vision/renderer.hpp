@@ -88,4 +88,11 @@ struct ChessboardTarget {
 cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraModel& camera,
                                  const Eigen::Isometry3d& X_CT, const RenderOptions& options = {});
 
+/// `n` varied target poses X_CT for a calibration set (deterministic for `seed`): tilted up to
+/// ~35 deg about x and y and ~17 deg about z, spanning 40-75 % of the image width, centred
+/// anywhere in the middle half of the image, with the whole target (paper included) inside the
+/// image. @throws std::invalid_argument if the target cannot fit the camera's view.
+std::vector<Eigen::Isometry3d> calibration_views(const ChessboardTarget& target,
+                                                 const CameraModel& camera, int n, uint64_t seed);
+
 }  // namespace chessarm::vision
