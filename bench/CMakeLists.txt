@@ -1,10 +1,15 @@
 # Google Benchmark programs (built with -DCHESSARM_BENCH=ON). One chessarm_add_bench() per
 # program; CI smoke-runs each with --benchmark_min_time=0.001 (.ci/run).
-# arm-dyn: generated vs recursive vs KDL dynamics and FK of the AR4 (docs/arm_dynamics.md).
+# arm-dyn: generated vs recursive vs KDL dynamics and FK of the AR4 (docs/arm_dynamics.md);
+# ar4_mk3_libm is the same generated code with std::sin/std::cos, to show what trig costs.
+chessarm_generate_dynamics(_ar4_libm_cpp NAMESPACE ar4_mk3_libm ROBOT ar4-mk3
+  OUT_HPP_VAR _ar4_libm_hpp LIBM_TRIG)
 chessarm_add_bench(arm_dynamics
   SOURCES arm_dynamics.cpp ${PROJECT_SOURCE_DIR}/tests/arm/dynamics_kdl.cpp
+          ${_ar4_libm_cpp} ${_ar4_libm_hpp}
   DEPS chessarm::arm chessarm::arm_generated orocos-kdl urdfdom::urdfdom_model)
-target_include_directories(bench_arm_dynamics PRIVATE ${PROJECT_SOURCE_DIR}/tests/arm)
+target_include_directories(bench_arm_dynamics PRIVATE ${PROJECT_SOURCE_DIR}/tests/arm
+                                                      ${PROJECT_BINARY_DIR}/generated)
 # engine: bridge overhead per `go depth 1` and cold start to readyok against stockfish (docs/engine.md).
 chessarm_add_bench(engine_bridge SOURCES engine_bridge.cpp DEPS chessarm::engine chessarm::board)
 # board: perft vs Stockfish go perft on CPW positions, same run (docs/board.md).

@@ -20,6 +20,7 @@
 
 #include "chessarm/arm/dynamics.hpp"
 #include "chessarm/arm/generated/ar4_mk3.hpp"
+#include "chessarm/arm/generated/ar4_mk3_libm.hpp"
 #include "chessarm/arm/kinematics.hpp"
 #include "dynamics_kdl.hpp"
 
@@ -82,6 +83,19 @@ void BM_ID_Generated(benchmark::State& st) {
   for (auto _ : st) {
     const State& s = S[k++ & (kPool - 1)];
     G::inverse_dynamics(s.q, s.qd, s.qdd, tau);
+    benchmark::DoNotOptimize(tau);
+    benchmark::ClobberMemory();
+  }
+}
+
+// The same generated code with std::sin / std::cos (gcc fuses each pair into one sincos).
+void BM_ID_Generated_libm(benchmark::State& st) {
+  const auto& S = states();
+  std::size_t k = 0;
+  double tau[6];
+  for (auto _ : st) {
+    const State& s = S[k++ & (kPool - 1)];
+    chessarm::arm::generated::ar4_mk3_libm::inverse_dynamics(s.q, s.qd, s.qdd, tau);
     benchmark::DoNotOptimize(tau);
     benchmark::ClobberMemory();
   }
@@ -213,6 +227,7 @@ void BM_FK_KDL(benchmark::State& st) {
 
 BENCHMARK(BM_Trig_6sincos);
 BENCHMARK(BM_ID_Generated);
+BENCHMARK(BM_ID_Generated_libm);
 BENCHMARK(BM_ID_Recursive);
 BENCHMARK(BM_ID_KDL);
 BENCHMARK(BM_Mass_Generated);
@@ -247,6 +262,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     };
     std::printf("\nRatios (same run, real time):\n");
     ratio("BM_ID_KDL", "BM_ID_Generated");
+    ratio("BM_ID_Generated_libm", "BM_ID_Generated");
+    ratio("BM_ID_KDL", "BM_ID_Generated_libm");
     ratio("BM_ID_Recursive", "BM_ID_Generated");
     ratio("BM_ID_KDL", "BM_ID_Recursive");
     ratio("BM_Mass_KDL", "BM_Mass_Generated");

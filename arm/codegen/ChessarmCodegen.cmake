@@ -16,12 +16,12 @@ target_link_libraries(chessarm_codegen PRIVATE chessarm_arm_codegen)
 chessarm_target_flags(chessarm_codegen)
 
 # chessarm_generate_dynamics(<out_cpp_var> NAMESPACE <ns> (ROBOT <ar4-mkN> | URDF <file>
-#     [BASE <link>] [TIP <link>]) (HEADER_INCLUDE <path> | OUT_HPP_VAR <var>))
+#     [BASE <link>] [TIP <link>]) (HEADER_INCLUDE <path> | OUT_HPP_VAR <var>) [LIBM_TRIG])
 # Adds the custom command that runs chessarm_codegen at build time and returns the generated
 # .cpp (and with OUT_HPP_VAR the generated header) under <build>/generated/. Call it in the
 # directory of the target that compiles the result (CMake's rule for custom-command outputs).
 function(chessarm_generate_dynamics out_var)
-  cmake_parse_arguments(ARG "" "NAMESPACE;ROBOT;URDF;BASE;TIP;HEADER_INCLUDE;OUT_HPP_VAR" ""
+  cmake_parse_arguments(ARG "LIBM_TRIG" "NAMESPACE;ROBOT;URDF;BASE;TIP;HEADER_INCLUDE;OUT_HPP_VAR" ""
                         ${ARGN})
   set(dir ${PROJECT_BINARY_DIR}/generated/chessarm/arm/generated)
   set(cpp ${dir}/${ARG_NAMESPACE}.cpp)
@@ -38,6 +38,9 @@ function(chessarm_generate_dynamics out_var)
     if(ARG_TIP)
       list(APPEND args --tip ${ARG_TIP})
     endif()
+  endif()
+  if(ARG_LIBM_TRIG)
+    list(APPEND args --libm-trig)
   endif()
   set(outputs ${cpp})
   if(ARG_HEADER_INCLUDE)

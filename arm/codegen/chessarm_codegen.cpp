@@ -4,10 +4,11 @@
 //
 //   chessarm_codegen (--robot ar4-mk3 | --urdf FILE [--base LINK] [--tip LINK])
 //                    --namespace NAME --out-cpp FILE [--out-hpp FILE] [--header-include PATH]
-//                    [--gravity GX,GY,GZ] [--stats]
+//                    [--gravity GX,GY,GZ] [--libm-trig] [--stats]
 //
 // --out-hpp writes a self-contained header; without it the .cpp includes --header-include (a
-// committed, documented header such as chessarm/arm/generated/ar4_mk3.hpp). Files are only
+// committed, documented header such as chessarm/arm/generated/ar4_mk3.hpp). --libm-trig uses
+// std::sin/std::cos instead of the generated fused_sincos (to measure what trig costs). Files are only
 // rewritten when their content changes, so an unchanged model does not trigger a recompile.
 // Exit codes: 0 ok, 1 failed to write, 2 bad arguments or invalid robot description.
 
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
   using namespace chessarm::arm;
   std::string robot, urdf, base, tip, ns, out_cpp, out_hpp, header_include, gravity;
   bool stats = false;
+  bool libm_trig = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> std::string {
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
     else if (a == "--header-include") header_include = value();
     else if (a == "--gravity") gravity = value();
     else if (a == "--stats") stats = true;
+    else if (a == "--libm-trig") libm_trig = true;
     else usage_error("unknown argument '" + a + "'");
   }
   if (robot.empty() == urdf.empty()) usage_error("give exactly one of --robot or --urdf");
@@ -78,6 +81,7 @@ int main(int argc, char** argv) {
   try {
     codegen::GenerateOptions options;
     options.name_space = ns;
+    options.fast_trig = !libm_trig;
     if (!gravity.empty()) {
       double g[3];
       char tail = 0;

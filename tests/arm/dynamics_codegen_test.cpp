@@ -59,6 +59,12 @@ void compare_generated(const RobotModel& model, const Generated& gen, unsigned s
     for (int i = 0; i < n; ++i) {
       const double lo = model.limits().lower(i), hi = model.limits().upper(i);
       q[i] = lo + (hi - lo) * (0.5 + 0.5 * U(rng));
+      // Every tenth state: revolute angles far outside [-pi, pi] (the generated sin/cos
+      // reduces the argument itself; beyond 1e5 rad it falls back to libm).
+      if (trial % 10 == 0 && model.joint_types()[static_cast<std::size_t>(i)] ==
+                                 JointType::kRevolute) {
+        q[i] = (trial % 20 == 0 ? 300.0 : 3e5) * U(rng);
+      }
       qd[i] = 2 * U(rng);
       qdd[i] = 5 * U(rng);
     }

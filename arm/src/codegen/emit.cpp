@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace chessarm::arm::codegen {
 
@@ -15,7 +16,7 @@ std::string literal(double v) {
 }
 
 std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
-                      const std::string& indent) {
+                      const std::string& indent, const std::string& sincos_fn) {
   const auto n_nodes = static_cast<std::size_t>(graph.size());
   std::vector<char> live(n_nodes, 0);
   std::vector<int> stack;
@@ -30,6 +31,23 @@ std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
     if (n.b >= 0) stack.push_back(n.b);
   }
 
+  // partner[i]: the live cos node of a live sin node's argument (and vice versa), or -1.
+  std::vector<int> partner(n_nodes, -1);
+  if (!sincos_fn.empty()) {
+    std::unordered_map<int, int> sin_of, cos_of;
+    for (std::size_t i = 0; i < n_nodes; ++i) {
+      if (!live[i]) continue;
+      const Node& n = graph.node(static_cast<int>(i));
+      if (n.op == Op::kSin) sin_of[n.a] = static_cast<int>(i);
+      if (n.op == Op::kCos) cos_of[n.a] = static_cast<int>(i);
+    }
+    for (const auto& [arg, s] : sin_of) {
+      if (auto it = cos_of.find(arg); it != cos_of.end()) {
+        partner[static_cast<std::size_t>(s)] = it->second;
+        partner[static_cast<std::size_t>(it->second)] = s;
+      }
+    }
+  }
   std::vector<std::string> name(n_nodes);
   std::string body;
   int temp = 0;
@@ -37,6 +55,17 @@ std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
   for (std::size_t i = 0; i < n_nodes; ++i) {
     if (!live[i]) continue;
     const Node& n = graph.node(static_cast<int>(i));
+    if (!name[i].empty()) continue;  // the second half of a fused sin/cos pair
+    if (partner[i] >= 0) {
+      const auto j = static_cast<std::size_t>(partner[i]);
+      const std::size_t si = n.op == Op::kSin ? i : j;
+      const std::size_t ci = n.op == Op::kSin ? j : i;
+      name[si] = "t" + std::to_string(temp++);
+      name[ci] = "t" + std::to_string(temp++);
+      body += indent + "double " + name[si] + ", " + name[ci] + ";\n";
+      body += indent + sincos_fn + "(" + ref(n.a) + ", &" + name[si] + ", &" + name[ci] + ");\n";
+      continue;
+    }
     std::string expr;
     switch (n.op) {
       case Op::kConst: name[i] = literal(n.value); continue;

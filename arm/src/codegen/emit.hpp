@@ -18,8 +18,10 @@ struct Output {
 /// operation in dependency order (`std::sin` and `std::cos` of one argument are fused into one
 /// sincos call by gcc's sincos pass), then the output assignments. Constants are written
 /// with 17 significant digits, so the emitted code evaluates exactly what the graph holds.
+/// With a non-empty `sincos_fn`, a live sin/cos pair of one argument is emitted as one call
+/// `sincos_fn(arg, &s, &c);` instead (the generated files define it, see generate.cpp).
 std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
-                      const std::string& indent = "  ");
+                      const std::string& indent = "  ", const std::string& sincos_fn = "");
 
 /// A double literal that round-trips (`%.17g`, always with a '.' or exponent).
 std::string literal(double v);

@@ -21,9 +21,58 @@ std::vector<Output> outputs(const std::string& name, const std::vector<Sym>& v) 
   return out;
 }
 
+// The sin/cos used by generated code: Cody & Waite's argument reduction by pi/2 in three parts
+// (W. J. Cody, W. Waite, "Software Manual for the Elementary Functions", 1980, ch. 8; the parts
+// have 33 significant bits, so k * part is exact for |k| < 2^20) and the Taylor series of sin
+// (to x^17) and cos (to x^16) on [-pi/4, pi/4], whose truncation error there is < 1e-17.
+// Coefficients are (-1)^n / n! rounded to double. Arguments with |x| >= 1e5 (or NaN) go to libm.
+const char* kSincosHelper = R"(namespace {
+
+inline void fused_sincos(double x, double* s, double* c) noexcept {
+  if (!(std::fabs(x) < 1.0e5)) {
+    *s = std::sin(x);
+    *c = std::cos(x);
+    return;
+  }
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: round to nearest integer
+  const double k = (x * 0.6366197723675814 + kShift) - kShift;
+  const double r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) -
+                   k * 2.0222662487959506e-21;
+  const double z = r * r;
+  const double sp =
+      r + r * z *
+              (-0.16666666666666666 +
+               z * (0.008333333333333333 +
+                    z * (-0.0001984126984126984 +
+                         z * (2.7557319223985893e-06 +
+                              z * (-2.505210838544172e-08 +
+                                   z * (1.6059043836821613e-10 +
+                                        z * (-7.647163731819816e-13 +
+                                             z * 2.8114572543455206e-15)))))));
+  const double cp =
+      1.0 - 0.5 * z +
+      z * z *
+          (0.041666666666666664 +
+           z * (-0.001388888888888889 +
+                z * (2.48015873015873e-05 +
+                     z * (-2.755731922398589e-07 +
+                          z * (2.08767569878681e-09 +
+                               z * (-1.1470745597729725e-11 + z * 4.779477332387385e-14))))));
+  switch (static_cast<long long>(k) & 3) {
+    case 0: *s = sp; *c = cp; break;
+    case 1: *s = cp; *c = -sp; break;
+    case 2: *s = -sp; *c = -cp; break;
+    default: *s = -cp; *c = sp; break;
+  }
+}
+
+}  // namespace
+
+)";
+
 GeneratedFunction make(const Graph& g, std::string name, std::string params,
                        const std::vector<std::string>& used_params, std::string doc,
-                       const std::vector<Output>& outs) {
+                       const std::vector<Output>& outs, bool fast_trig) {
   GeneratedFunction f;
   f.name = std::move(name);
   f.declaration = "void " + f.name + "(" + params + ") noexcept";
@@ -32,7 +81,7 @@ GeneratedFunction make(const Graph& g, std::string name, std::string params,
   f.ops = g.count(roots);
   f.doc = std::move(doc);
   for (const auto& p : used_params) f.body += "  (void)" + p + ";\n";
-  f.body += emit_body(g, outs);
+  f.body += emit_body(g, outs, "  ", fast_trig ? "fused_sincos" : "");
   return f;
 }
 
@@ -75,7 +124,7 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
         {"q", "qd", "qdd"},
         "/// Inverse dynamics tau = M(q) qdd + c(q, qd) + g(q) with gravity kGravity [N m].\n"
         "/// q [rad], qd [rad/s], qdd [rad/s^2], tau: arrays of kDof entries.\n",
-        outputs("tau", tau)));
+        outputs("tau", tau), options.fast_trig));
   }
   {
     std::vector<Sym> tau(static_cast<std::size_t>(n));
@@ -88,14 +137,14 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
         "/// Inverse dynamics with a tip wrench: tau = M qdd + c + g + J_b^T wrench_E [N m].\n"
         "/// wrench_E = (moment [N m], force [N]) the flange exerts on the environment, in the\n"
         "/// flange frame E about its origin (6 entries); other arrays as inverse_dynamics.\n",
-        outputs("tau", tau)));
+        outputs("tau", tau), options.fast_trig));
   }
   {
     std::vector<Sym> tau(static_cast<std::size_t>(n));
     detail::rne<Sym>(P, q.data(), zeros.data(), zeros.data(), grav, nullptr, tau.data());
     code.functions.push_back(make(g, "gravity_torques", "const double* q, double* tau", {"q"},
                                   "/// Gravity torques g(q) with gravity kGravity [N m].\n",
-                                  outputs("tau", tau)));
+                                  outputs("tau", tau), options.fast_trig));
   }
   {
     std::vector<Sym> c(static_cast<std::size_t>(n));
@@ -104,7 +153,7 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
                                   {"q", "qd"},
                                   "/// Coriolis and centrifugal torques c(q, qd) = C(q, qd) qd "
                                   "[N m].\n",
-                                  outputs("c", c)));
+                                  outputs("c", c), options.fast_trig));
   }
   {
     std::vector<Sym> M(static_cast<std::size_t>(n * n));
@@ -112,7 +161,7 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
     code.functions.push_back(make(g, "mass_matrix", "const double* q, double* M", {"q"},
                                   "/// Joint-space mass matrix M(q), kDof x kDof, column-major "
                                   "(symmetric) [kg m^2].\n",
-                                  outputs("M", M)));
+                                  outputs("M", M), options.fast_trig));
   }
   {
     std::array<detail::Tf<Sym>, detail::kDynMaxDof + 1> X;
@@ -132,7 +181,7 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
                                   "/// Flange pose X_RE(q) (frame E in base R) as a 4x4 "
                                   "homogeneous matrix, column-major\n"
                                   "/// (Eigen::Map<Eigen::Matrix4d> compatible) [m].\n",
-                                  outs));
+                                  outs, options.fast_trig));
   }
 
   std::string h;
@@ -168,6 +217,7 @@ std::string GeneratedCode::source(const std::string& header_include) const {
          literal(options.g_R(k)) + ", \"header and generated code disagree on gravity\");\n";
   }
   s += "\n";
+  if (options.fast_trig) s += kSincosHelper;
   for (const auto& f : functions) {
     s += "// " + ops_text(f.ops) + "\n" + f.declaration + " {\n" + f.body + "}\n\n";
   }
