@@ -10,11 +10,13 @@ add_library(chessarm_app STATIC
   src/commands/vision.cpp
   src/commands/replay.cpp
   src/commands/engine.cpp
+  src/commands/plan.cpp
   src/commands/render.cpp
   src/commands/calibrate.cpp
   src/game/record.cpp
 )
 target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(chessarm_app PUBLIC chessarm::planner opencv_core opencv_imgproc opencv_imgcodecs)
 target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine chessarm::vision chessarm::arm
   nlohmann_json::nlohmann_json)
 target_compile_definitions(chessarm_app PRIVATE CHESSARM_VERSION="${PROJECT_VERSION}"

@@ -14,6 +14,8 @@ target_include_directories(bench_arm_dynamics PRIVATE ${PROJECT_SOURCE_DIR}/test
 chessarm_add_bench(engine_bridge SOURCES engine_bridge.cpp DEPS chessarm::engine chessarm::board)
 # board: perft vs Stockfish go perft on CPW positions, same run (docs/board.md).
 chessarm_add_bench(board_perft SOURCES board_perft.cpp DEPS chessarm::board)
+# planner: planning time per move over a full game and arm time per plain move (docs/planner.md).
+chessarm_add_bench(planner_plan SOURCES planner_plan.cpp DEPS chessarm::planner chessarm::board)
 # arm-driver: pty round trip, streamer cycle and achieved set-point rate vs the emulator (docs/arm_driver.md).
 chessarm_add_bench(arm_driver SOURCES arm_driver.cpp DEPS chessarm::arm)
 # vision-render: simulated camera frame time, 1280x720 (docs/vision_render.md).

@@ -253,6 +253,7 @@ struct CollisionScene::Impl {
 
   bool world_pair_allowed(std::size_t i, const Object& o, int id) const {
     const Body& b = bodies[i];
+    if (b.spec.frame == BodyFrame::kBase) return true;  // static vs static
     if (is_held(i)) return o.spec.support;
     if (is_gripper(b) && allowed.count(id) != 0) return true;
     return false;
@@ -368,32 +369,44 @@ bool CollisionScene::in_collision(const Eigen::VectorXd& q, Contact* first) {
   return false;
 }
 
-double CollisionScene::clearance(const Eigen::VectorXd& q, Contact* closest) {
+double CollisionScene::clearance(const Eigen::VectorXd& q, Contact* closest,
+                                 bool include_self) {
   Impl& s = *impl_;
   ++s.checks;
   s.update(q);
-  double best = std::numeric_limits<double>::infinity();
-  Contact pair;
+  // Candidate pairs with their AABB distance (a lower bound of the true distance); exact
+  // distances are computed in increasing order of the bound until it exceeds the best found.
+  struct Candidate {
+    double bound;
+    std::size_t i;
+    const fcl::CollisionObjectd* other;
+    const std::string* other_name;
+  };
+  std::vector<Candidate> candidates;
+  candidates.reserve(s.bodies.size() * (s.objects.size() + s.bodies.size()));
   for (std::size_t i = 0; i < s.bodies.size(); ++i) {
     const fcl::CollisionObjectd& bi = *s.bodies[i].object;
     for (const auto& [id, o] : s.objects) {
       if (s.world_pair_allowed(i, o, id)) continue;
-      if (aabb_distance(bi.getAABB(), o.object->getAABB()) >= best) continue;
-      const double d = distance_pair(bi, *o.object);
-      if (d < best) {
-        best = d;
-        pair = {s.bodies[i].spec.name, o.spec.name, d};
-      }
+      candidates.push_back({aabb_distance(bi.getAABB(), o.object->getAABB()), i, o.object.get(),
+                            &o.spec.name});
     }
-    for (std::size_t j = i + 1; j < s.bodies.size(); ++j) {
+    for (std::size_t j = i + 1; include_self && j < s.bodies.size(); ++j) {
       if (!s.self_pair_checked(i, j)) continue;
-      const fcl::CollisionObjectd& bj = *s.bodies[j].object;
-      if (aabb_distance(bi.getAABB(), bj.getAABB()) >= best) continue;
-      const double d = distance_pair(bi, bj);
-      if (d < best) {
-        best = d;
-        pair = {s.bodies[i].spec.name, s.bodies[j].spec.name, d};
-      }
+      candidates.push_back({aabb_distance(bi.getAABB(), s.bodies[j].object->getAABB()), i,
+                            s.bodies[j].object.get(), &s.bodies[j].spec.name});
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
+  double best = std::numeric_limits<double>::infinity();
+  Contact pair;
+  for (const Candidate& c : candidates) {
+    if (c.bound >= best) break;
+    const double d = distance_pair(*s.bodies[c.i].object, *c.other);
+    if (d < best) {
+      best = d;
+      pair = {s.bodies[c.i].spec.name, *c.other_name, d};
     }
   }
   if (closest) *closest = pair;

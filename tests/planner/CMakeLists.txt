@@ -2,5 +2,7 @@
 chessarm_add_test(planner
   SOURCES
     timing_test.cpp
+    scene_test.cpp
+    planner_test.cpp
   DEPS chessarm::planner
 )

@@ -12,6 +12,7 @@ const std::vector<Command>& commands() {
        run_pgn},
       {"engine", "run a UCI engine: bestmove, analyse (MultiPV), info (id and options)",
        run_engine},
+      {"plan", "plan the arm's pick-and-place motions for one chess move", run_plan},
       {"vision", "board pose from AprilTags, square reading, move from two images", run_vision},
       {"replay", "read a recorded game (frames + manifest) into moves and PGN", run_replay},
       {"render", "draw the simulated camera image of a position (or a calibration set)",

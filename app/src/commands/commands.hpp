@@ -23,6 +23,7 @@ int run_version(const Args& args);
 int run_perft(const Args& args);
 int run_pgn(const Args& args);
 int run_engine(const Args& args);
+int run_plan(const Args& args);
 int run_vision(const Args& args);
 int run_replay(const Args& args);
 int run_render(const Args& args);

@@ -142,9 +142,11 @@ class CollisionScene {
   /// True if any robot body touches a world object (except allowed contacts) or a
   /// non-adjacent robot body. `first`, if given, receives the first pair found.
   bool in_collision(const Eigen::VectorXd& q, Contact* first = nullptr);
-  /// Smallest distance between the robot (with the held piece) and the world / itself [m],
-  /// ignoring allowed pairs; <= 0 in collision. `closest` receives the pair.
-  double clearance(const Eigen::VectorXd& q, Contact* closest = nullptr);
+  /// Smallest distance between the robot (with the held piece) and the world [m] (and, with
+  /// `include_self`, between non-adjacent robot bodies), ignoring allowed pairs; <= 0 in
+  /// collision. `closest` receives the pair.
+  double clearance(const Eigen::VectorXd& q, Contact* closest = nullptr,
+                   bool include_self = false);
 
   /// Upper bound [m per rad] on how far any robot point moves per unit of joint j motion at
   /// q (distance of the farthest downstream collision geometry from joint axis j). Used to turn

@@ -1,0 +1,299 @@
+#include "chessarm/planner/planner.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "chessarm/arm/kinematics.hpp"
+#include "chessarm/board/notation.hpp"
+
+using namespace chessarm;
+using planner::PlanErrorCode;
+using planner::PlannerConfig;
+
+namespace {
+
+board::Position fen(const char* text) {
+  auto p = board::Position::from_fen(text);
+  REQUIRE_MESSAGE(p.has_value(), text);
+  return *p;
+}
+
+board::Move uci(const board::Position& p, const char* text) {
+  auto m = board::parse_uci(p, text);
+  REQUIRE_MESSAGE(m.has_value(), text);
+  return *m;
+}
+
+const PlannerConfig& cfg() {
+  static const PlannerConfig c = planner::default_planner_config();
+  return c;
+}
+
+Eigen::VectorXd home() {
+  auto q = planner::home_configuration(cfg());
+  REQUIRE(q.has_value());
+  return *q;
+}
+
+// Plans and independently verifies one move; returns the plan.
+planner::MovePlan plan_ok(const PlannerConfig& c, const board::Position& p, board::Move m) {
+  auto plan = planner::plan_move(c, p, m, home());
+  REQUIRE_MESSAGE(plan.has_value(), board::to_uci(m) << " in " << p.to_fen() << ": "
+                                                     << plan.error().message);
+  auto v = planner::verify(c, p, m, *plan, home());
+  REQUIRE_MESSAGE(v.has_value(), board::to_uci(m) << " in " << p.to_fen() << ": "
+                                                  << v.error().message);
+  return std::move(*plan);
+}
+
+void every_legal_move(const PlannerConfig& c, const board::Position& p) {
+  for (const board::Move& m : p.legal_moves()) plan_ok(c, p, m);
+}
+
+constexpr const char* kStart = "rnbqkbnr/pppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1";
+constexpr const char* kMiddlegame =
+    "r1bq1rk1/pppnbppp/4pn2/3p2B1/2PP4/2N1PN2/PP3PPP/R2QKB1R w KQ - 3 7";
+constexpr const char* kCastleWhite =
+    "r3k2r/pppq1ppp/2npbn2/2b1p3/2B1P3/2NPBN2/PPPQ1PPP/R3K2R w KQkq - 0 1";
+constexpr const char* kCastleBlack =
+    "r3k2r/pppq1ppp/2npbn2/2b1p3/2B1P3/2NPBN2/PPPQ1PPP/R3K2R b KQkq - 0 1";
+constexpr const char* kEnPassant = "rnbqkbnr/ppp1p1pp/8/3pPp2/8/8/PPPP1PPP/RNBQKBNR w KQkq f6 0 3";
+constexpr const char* kPromotion = "1r2k3/P7/8/8/8/8/8/4K3 w - - 0 1";
+constexpr const char* kPromotionBlack = "4k3/8/8/8/8/8/p7/1R2K3 b - - 0 1";
+
+}  // namespace
+
+TEST_CASE("Planner: the default config is valid and every square is reachable top-down") {
+  CHECK_NOTHROW(cfg().validate());
+  const Eigen::VectorXd q0 = home();
+  for (int s = 0; s < 64; ++s) {
+    const auto p_B = cfg().board.p_BS(board::Square(s));
+    const Eigen::Vector3d p =
+        cfg().X_RB * Eigen::Vector3d(p_B.x, p_B.y, 0.0) + Eigen::Vector3d(0, 0, 0.02);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+    X.translation() = p;
+    auto q = arm::ik_nearest(cfg().model, X, q0);
+    CHECK_MESSAGE(q.has_value(), board::Square(s).to_string() << ": "
+                                                              << (q ? "" : q.error().message));
+  }
+}
+
+TEST_CASE("Planner: config validation names the field") {
+  PlannerConfig c = cfg();
+  c.transit_margin_m = 0.0;
+  CHECK_THROWS_WITH_AS(c.validate(), "planner.transit_margin_m = 0: must be in [0.005, 0.2] m",
+                       std::invalid_argument);
+  c = cfg();
+  c.tray_occupancy.resize(3);
+  CHECK_THROWS_WITH_AS(c.validate(),
+                       "planner.tray_occupancy.size = 3: must be 0 or the number of tray slots "
+                       "(32)",
+                       std::invalid_argument);
+  c = cfg();
+  auto r = planner::plan_move(c, board::Position::start(), uci(board::Position::start(), "e2e4"),
+                              Eigen::VectorXd::Zero(5));
+  REQUIRE_FALSE(r.has_value());
+  CHECK(r.error().code == PlanErrorCode::kBadInput);
+  CHECK(r.error().message.find("q_start has 5") != std::string::npos);
+}
+
+TEST_CASE("Planner: a quiet opening move is pick, carry, place, home and verifies") {
+  const auto p = fen(kStart);
+  const auto plan = plan_ok(cfg(), p, uci(p, "g1f3"));
+  // open, approach, close, carry, release, home
+  REQUIRE(plan.steps.size() == 6);
+  CHECK(plan.steps[0].kind == planner::PlanStep::Kind::kGripper);
+  CHECK(plan.steps[1].description == "approach the white knight on g1");
+  CHECK(plan.steps[2].grasp);
+  CHECK(plan.steps[3].description == "carry the white knight on g1 to f3");
+  CHECK_FALSE(plan.steps[4].grasp);
+  CHECK(plan.steps[5].description == "return to the rest pose");
+  CHECK(plan.tray_slots_used.empty());
+  CHECK(plan.min_clearance_m > 0.0);
+  CHECK(plan.total_arm_time_s > 1.0);
+  MESSAGE("g1f3 arm time " << plan.total_arm_time_s << " s, min clearance "
+                           << plan.min_clearance_m * 1000 << " mm (" << plan.min_clearance_pair
+                           << "), planned in " << plan.planning_time_s * 1000 << " ms");
+}
+
+TEST_CASE("Planner: a capture sends the victim to the first free tray slot first") {
+  const auto p = fen("rnbqkbnr/ppp1pppp/8/3p4/4P3/8/PPPP1PPP/RNBQKBNR w KQkq d6 0 2");
+  const auto plan = plan_ok(cfg(), p, uci(p, "e4d5"));
+  REQUIRE(plan.tray_slots_used.size() == 1);
+  CHECK(plan.tray_slots_used[0] == 0);
+  CHECK(plan.steps[1].description == "approach the black pawn on d5");
+  CHECK(plan.steps[3].description == "carry the black pawn on d5 to tray slot 0");
+  CHECK(plan.steps[7].description == "carry the white pawn on e4 to d5");
+}
+
+TEST_CASE("Planner: castling moves the king, then the rook") {
+  const auto p = fen(kCastleWhite);
+  const auto plan = plan_ok(cfg(), p, uci(p, "e1c1"));
+  CHECK(plan.steps[3].description == "carry the white king on e1 to c1");
+  CHECK(plan.steps[7].description == "carry the white rook on a1 to d1");
+  const auto pb = fen(kCastleBlack);
+  const auto plan_b = plan_ok(cfg(), pb, uci(pb, "e8g8"));
+  CHECK(plan_b.steps[3].description == "carry the black king on e8 to g8");
+  CHECK(plan_b.steps[7].description == "carry the black rook on h8 to f8");
+}
+
+TEST_CASE("Planner: en passant removes the pawn beside the target square") {
+  const auto p = fen(kEnPassant);
+  const auto plan = plan_ok(cfg(), p, uci(p, "e5f6"));
+  CHECK(plan.steps[3].description == "carry the black pawn on f5 to tray slot 0");
+  CHECK(plan.steps[7].description == "carry the white pawn on e5 to f6");
+}
+
+TEST_CASE("Planner: promotion uses the reserve, or asks the person") {
+  const auto p = fen(kPromotion);
+  SUBCASE("quiet promotion to a queen from the reserve") {
+    const auto plan = plan_ok(cfg(), p, uci(p, "a7a8q"));
+    CHECK(plan.steps[3].description == "carry the white pawn on a7 to tray slot 0");
+    REQUIRE(plan.reserve_slot_used.has_value());
+    CHECK(cfg().board.reserve_slots[*plan.reserve_slot_used].piece ==
+          board::Piece{board::Color::kWhite, board::PieceType::kQueen});
+    CHECK(plan.person_request.empty());
+  }
+  SUBCASE("capturing promotion to a knight") {
+    const auto plan = plan_ok(cfg(), p, uci(p, "a7b8n"));
+    CHECK(plan.steps[3].description == "carry the black rook on b8 to tray slot 0");
+    CHECK(plan.steps[7].description == "carry the white pawn on a7 to tray slot 1");
+    REQUIRE(plan.reserve_slot_used.has_value());
+    CHECK(plan.tray_slots_used == std::vector<int>{0, 1});
+  }
+  SUBCASE("the reserve has no white knight left") {
+    PlannerConfig c = cfg();
+    c.reserve_available.assign(c.board.reserve_slots.size(), true);
+    for (std::size_t i = 0; i < c.board.reserve_slots.size(); ++i) {
+      if (c.board.reserve_slots[i].piece ==
+          board::Piece{board::Color::kWhite, board::PieceType::kKnight}) {
+        c.reserve_available[i] = false;
+      }
+    }
+    const auto plan = plan_ok(c, p, uci(p, "a7a8n"));
+    CHECK(plan.person_request == "place a white knight on a8: the reserve has none");
+    CHECK_FALSE(plan.reserve_slot_used.has_value());
+  }
+  SUBCASE("black promotes") {
+    const auto pb = fen(kPromotionBlack);
+    plan_ok(cfg(), pb, uci(pb, "a2b1q"));
+  }
+}
+
+TEST_CASE("Planner: a capture into an almost full tray takes the last free slot") {
+  PlannerConfig c = cfg();
+  const int slots = static_cast<int>(c.board.tray_slots_B.size());
+  c.tray_occupancy.assign(slots, std::nullopt);
+  // Fill the first 20 slots with pawns: the capture must go to slot 20.
+  for (int i = 0; i < 20; ++i) {
+    c.tray_occupancy[i] = board::Piece{i % 2 ? board::Color::kWhite : board::Color::kBlack,
+                                       board::PieceType::kPawn};
+  }
+  const auto p = fen("rnbqkbnr/ppp1pppp/8/3p4/4P3/8/PPPP1PPP/RNBQKBNR w KQkq d6 0 2");
+  const auto plan = plan_ok(c, p, uci(p, "e4d5"));
+  REQUIRE(plan.tray_slots_used.size() == 1);
+  CHECK(plan.tray_slots_used[0] == 20);
+  SUBCASE("and a full tray is reported") {
+    for (int i = 0; i < slots; ++i) {
+      c.tray_occupancy[i] = board::Piece{board::Color::kBlack, board::PieceType::kPawn};
+    }
+    auto r = planner::plan_move(c, p, uci(p, "e4d5"), home());
+    REQUIRE_FALSE(r.has_value());
+    CHECK(r.error().code == PlanErrorCode::kTrayFull);
+    CHECK(r.error().message.find("black pawn on d5") != std::string::npos);
+  }
+}
+
+TEST_CASE("Planner: unreachable layouts, illegal moves and a start in collision are named") {
+  const auto p = fen(kStart);
+  SUBCASE("board too far away") {
+    PlannerConfig c = cfg();
+    c.X_RB = planner::board_pose(0.75, 0.0, c.board.thickness_m, c.board.outer_size_m());
+    c.return_home = false;
+    auto r = planner::plan_move(c, p, uci(p, "e2e4"), home());
+    REQUIRE_FALSE(r.has_value());
+    CHECK(r.error().code == PlanErrorCode::kUnreachable);
+    CHECK(r.error().message.find("white pawn on e2") != std::string::npos);
+    MESSAGE(r.error().message);
+  }
+  SUBCASE("illegal move") {
+    auto r = planner::plan_move(cfg(), p, board::Move{board::Square(12), board::Square(36), {}},
+                                home());
+    REQUIRE_FALSE(r.has_value());
+    CHECK(r.error().code == PlanErrorCode::kIllegalMove);
+    CHECK(r.error().message.find("e2e5") != std::string::npos);
+  }
+  SUBCASE("start in collision") {
+    // Fingers pushed down into the board over e4.
+    const auto p_B = cfg().board.p_BS(board::Square(28));
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+    X.translation() = cfg().X_RB * Eigen::Vector3d(p_B.x, p_B.y, -0.005);
+    auto q = arm::ik_nearest(cfg().model, X, home());
+    REQUIRE(q.has_value());
+    auto r = planner::plan_move(cfg(), p, uci(p, "e2e4"), *q);
+    REQUIRE_FALSE(r.has_value());
+    CHECK(r.error().code == PlanErrorCode::kStartInCollision);
+    CHECK(r.error().message.find("touches board") != std::string::npos);
+    MESSAGE(r.error().message);
+  }
+}
+
+TEST_CASE("Planner: verify rejects a tampered plan") {
+  const auto p = fen(kStart);
+  auto plan = planner::plan_move(cfg(), p, uci(p, "e2e4"), home());
+  REQUIRE(plan.has_value());
+  SUBCASE("too fast") {
+    auto bad = *plan;
+    for (auto& pt : bad.steps[3].trajectory.points) pt.t *= 0.5;
+    auto v = planner::verify(cfg(), p, uci(p, "e2e4"), bad, home());
+    REQUIRE_FALSE(v.has_value());
+    CHECK(v.error().code == planner::VerifyErrorCode::kLimits);
+  }
+  SUBCASE("descending into the board") {
+    auto bad = *plan;
+    // Replace the carry by one that ends 30 mm lower (into the board surface).
+    auto& pts = bad.steps[3].trajectory.points;
+    Eigen::Isometry3d X = arm::fk_tool(cfg().model, pts.back().q);
+    X.translation().z() -= 0.03;
+    auto q_low = arm::ik_nearest(cfg().model, X, pts.back().q);
+    REQUIRE(q_low.has_value());
+    const Eigen::VectorXd dq = *q_low - pts.back().q;
+    const double T = pts.back().t;
+    for (auto& pt : pts) pt.q += dq * (pt.t / T);
+    auto v = planner::verify(cfg(), p, uci(p, "e2e4"), bad, home());
+    REQUIRE_FALSE(v.has_value());
+    MESSAGE(v.error().message);
+  }
+  SUBCASE("the piece ends on the wrong square") {
+    auto other = planner::plan_move(cfg(), p, uci(p, "e2e3"), home());
+    REQUIRE(other.has_value());
+    auto v = planner::verify(cfg(), p, uci(p, "e2e4"), *other, home());
+    REQUIRE_FALSE(v.has_value());
+    CHECK(v.error().code == planner::VerifyErrorCode::kWrongResult);
+    CHECK(v.error().message.find("e3 should be empty") != std::string::npos);
+  }
+}
+
+TEST_CASE("Planner: a sample of legal moves of each test position plans and verifies") {
+  // Every 5th legal move here; all of them in the "slow" suite.
+  for (const char* f : {kStart, kMiddlegame, kCastleWhite, kCastleBlack, kEnPassant, kPromotion,
+                        kPromotionBlack}) {
+    const auto p = fen(f);
+    const auto moves = p.legal_moves();
+    for (std::size_t i = 0; i < moves.size(); i += 5) plan_ok(cfg(), p, moves[i]);
+  }
+}
+
+TEST_SUITE("slow") {
+  TEST_CASE("Planner: every legal move of the test positions plans and verifies") {
+    for (const char* f : {kStart, kMiddlegame, kCastleWhite, kCastleBlack, kEnPassant,
+                          kPromotion, kPromotionBlack}) {
+      every_legal_move(cfg(), fen(f));
+    }
+  }
+}
