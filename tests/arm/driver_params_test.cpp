@@ -1,8 +1,13 @@
 // Joint mapping, parameter tables, fault parsing, point-to-point trajectories.
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <stdexcept>
+#include <utility>
 
+#include "chessarm/arm/driver/serial_transport.hpp"
+#include "chessarm/arm/kinematics.hpp"
+#include "chessarm/arm/robot_model.hpp"
 #include "driver_test_util.hpp"
 
 using namespace chessarm;
@@ -87,4 +92,52 @@ TEST_CASE("make_point_to_point: synchronized, within limits, exact end points") 
   }
   CHECK_THROWS_AS(make_point_to_point(q0, q1, l, 1.5), std::invalid_argument);
   CHECK(make_point_to_point(q0, q0, l, 1.0).points.size() == 1);
+}
+
+TEST_CASE("Ar4Params: the driver's limit table equals RobotModel::ar4(variant).limits()") {
+  const std::pair<Ar4Model, Ar4Variant> pairs[] = {{Ar4Model::kMk1, Ar4Variant::kMk1},
+                                                   {Ar4Model::kMk2, Ar4Variant::kMk2},
+                                                   {Ar4Model::kMk3, Ar4Variant::kMk3}};
+  for (const auto& [m, v] : pairs) {
+    const JointLimits a = ar4_joint_limits(m);
+    const JointLimits b = RobotModel::ar4(v).limits();
+    CHECK((a.lower - b.lower).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((a.upper - b.upper).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((a.velocity - b.velocity).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((a.acceleration - b.acceleration).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
+TEST_CASE("Annin emulator: position string XYZ equals the RobotModel's flange FK") {
+  // Two independent implementations: the emulator's DH chain (ar4.md §1.1) and arm-kin's
+  // product-of-exponentials model.
+  const RobotModel model = RobotModel::ar4(Ar4Variant::kMk3);
+  EmulatorOptions eo;
+  eo.protocol = Protocol::kAnnin6;
+  eo.with_gripper = false;
+  eo.initial_q = deg(20, 10, -30, 40, 60, -50);
+  FirmwareEmulator emu(eo);
+  auto arm = make_arm_driver(Protocol::kAnnin6);
+  REQUIRE(arm->connect(emu.device_path(), {}));
+  SerialTransport t;
+  arm->disconnect();
+  REQUIRE(t.open(emu.device_path(), {}));
+  REQUIRE(t.write("RP\n"));
+  auto line = t.read_line(std::chrono::milliseconds(500));
+  REQUIRE(line);
+  const auto g = line->find('G'), h = line->find('H'), i = line->find('I'), j = line->find('J');
+  REQUIRE((g != std::string::npos && h != std::string::npos && i != std::string::npos && j != std::string::npos));
+  const Eigen::Vector3d p_mm(std::stod(line->substr(g + 1, h - g - 1)),
+                             std::stod(line->substr(h + 1, i - h - 1)),
+                             std::stod(line->substr(i + 1, j - i - 1)));
+  // FK of the joints the string reports (quantized to motor steps, 3 decimals).
+  Eigen::VectorXd q_rep(6);
+  for (int k = 0; k < 6; ++k) {
+    const auto a = line->find(static_cast<char>('A' + k));
+    const auto b = line->find(static_cast<char>('A' + k + 1));
+    q_rep[k] = std::stod(line->substr(a + 1, b - a - 1)) * kDeg;
+  }
+  CHECK((q_rep - *eo.initial_q).cwiseAbs().maxCoeff() < 0.01 * kDeg);
+  const Eigen::Vector3d p_fk = fk(model, q_rep).translation() * 1000.0;
+  CHECK((p_mm - p_fk).norm() < 0.005);
 }
