@@ -134,6 +134,9 @@ Expected<std::unique_ptr<ChildProcess>, ProcessError> ChildProcess::spawn(
   posix_spawn_file_actions_adddup2(&actions, in_sv[1], STDIN_FILENO);
   posix_spawn_file_actions_adddup2(&actions, out_p[1], STDOUT_FILENO);
   posix_spawn_file_actions_adddup2(&actions, err_p[1], STDERR_FILENO);
+  // Descriptors the host program opened without O_CLOEXEC (serial port, camera, files) must
+  // not leak into the engine.
+  posix_spawn_file_actions_addclosefrom_np(&actions, STDERR_FILENO + 1);
   sigset_t empty_mask;
   sigemptyset(&empty_mask);
   sigset_t defaults;

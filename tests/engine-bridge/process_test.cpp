@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <fcntl.h>
+
 #include <cstdlib>
 #include <thread>
 
@@ -156,4 +158,12 @@ TEST_CASE("Process: a crash is reported with the signal") {
   CHECK_FALSE(st->exited);
   CHECK(st->signal == SIGSEGV);
   CHECK(st->describe() == "killed by signal 11 (SIGSEGV)");
+}
+
+TEST_CASE("Process: descriptors of the host without O_CLOEXEC do not leak into the engine") {
+  const int fd = ::open("/dev/null", O_RDONLY);  // deliberately without O_CLOEXEC
+  REQUIRE(fd > 2);
+  auto p = sh("if [ -e /proc/$$/fd/" + std::to_string(fd) + " ]; then echo leaked; else echo closed; fi");
+  CHECK(*p->read_line(Clock::now() + 2s) == "closed");
+  ::close(fd);
 }
