@@ -582,6 +582,7 @@ Status<EngineError> Engine::go(const board::Position& root, std::span<const boar
   search_limits_ = limits;
   search_ponder_ = ponder;
   progress_.clear();
+  deferred_info_.clear();
   stats_ = Info{};
   bestmove_.reset();
   stop_sent_ = false;
@@ -601,25 +602,43 @@ void Engine::handle_search_line(const std::string& line) {
   if (b == std::string::npos) return;
   const std::string_view rest(line.data() + b, line.size() - b);
   if (rest.starts_with("info")) {
-    auto info = parse_info(line);
-    if (!info) return;
-    merge_stats(stats_, *info);
-    if (info->pv.empty() && !info->score) return;
-    const int k = info->multipv.value_or(1);
-    if (k < 1 || k > 500) return;
-    if (static_cast<int>(progress_.size()) < k) progress_.resize(static_cast<std::size_t>(k));
-    Info& slot = progress_[static_cast<std::size_t>(k - 1)];
-    // Keep the last pv when an info line has only a score (and vice versa).
-    if (info->pv.empty()) info->pv = std::move(slot.pv);
-    if (!info->score) info->score = slot.score;
-    slot = std::move(*info);
+    if (stop_sent_) {
+      // After `stop` only the bestmove matters; an engine that flooded may have a backlog to
+      // read through within the grace period. Keep the last few info lines unparsed and parse
+      // them once bestmove arrives (Stockfish sends its final info right before bestmove).
+      deferred_info_.push_back(line);
+      const std::size_t keep = 2 * static_cast<std::size_t>(search_limits_.multipv) + 2;
+      if (deferred_info_.size() > 2 * keep) {
+        deferred_info_.erase(deferred_info_.begin(),
+                             deferred_info_.end() - static_cast<std::ptrdiff_t>(keep));
+      }
+      return;
+    }
+    apply_info(line);
   } else if (rest.starts_with("bestmove")) {
     const auto tok = tokenize(rest);
     if (tok.front() != "bestmove") return;  // "bestmovefoo": junk
     auto bm = parse_bestmove(rest);
     bestmove_ = bm ? *bm : BestMove{"", std::nullopt};
+    for (const auto& deferred : deferred_info_) apply_info(deferred);
+    deferred_info_.clear();
   }
   // Anything else (banners, junk, `info string` variants) is ignored.
+}
+
+void Engine::apply_info(const std::string& line) {
+  auto info = parse_info(line);
+  if (!info) return;
+  merge_stats(stats_, *info);
+  if (info->pv.empty() && !info->score) return;
+  const int k = info->multipv.value_or(1);
+  if (k < 1 || k > 500) return;
+  if (static_cast<int>(progress_.size()) < k) progress_.resize(static_cast<std::size_t>(k));
+  Info& slot = progress_[static_cast<std::size_t>(k - 1)];
+  // Keep the last pv when an info line has only a score (and vice versa).
+  if (info->pv.empty()) info->pv = std::move(slot.pv);
+  if (!info->score) info->score = slot.score;
+  slot = std::move(*info);
 }
 
 Expected<bool, EngineError> Engine::pump(Deadline until) {

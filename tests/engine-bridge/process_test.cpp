@@ -118,7 +118,9 @@ TEST_CASE("Process: shutdown escalates quit -> SIGTERM -> SIGKILL for a child ig
   auto p = ChildProcess::spawn(fault_engine(), {"hang_uci"});
   REQUIRE(p);
   const pid_t pid = (*p)->pid();
-  std::this_thread::sleep_for(50ms);  // let it install its SIGTERM handler
+  // Its answer to `uci` proves it has already set SIGTERM to ignored.
+  REQUIRE((*p)->write_line("uci"));
+  REQUIRE(*(*p)->read_line(Clock::now() + 5s) == "id name Hang");
   const auto t0 = Clock::now();
   const ExitStatus st = (*p)->shutdown("quit", 100ms, 100ms);
   CHECK(seconds_since(t0) < 1.0);

@@ -260,6 +260,7 @@ class Engine {
   EngineError timed_out(const std::string& what,
                         EngineErrorCode code = EngineErrorCode::kTimeout);
   void handle_search_line(const std::string& line);
+  void apply_info(const std::string& line);
   Expected<bool, EngineError> pump(Deadline until);
   Expected<SearchResult, EngineError> finish();
   Deadline search_deadline(const Limits& limits) const;
@@ -292,6 +293,7 @@ class Engine {
   Clock::time_point go_sent_at_{};
   std::vector<Info> progress_;
   Info stats_;  // latest depth/nodes/nps/time of the running search
+  std::vector<std::string> deferred_info_;  // info lines read after `stop`, parsed at bestmove
   std::optional<BestMove> bestmove_;
 
   std::FILE* transcript_ = nullptr;
