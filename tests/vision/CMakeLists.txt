@@ -6,6 +6,7 @@ chessarm_add_test(vision
     pose_test.cpp
     squares_test.cpp
     inference_test.cpp
+    replay_test.cpp
     camera_test.cpp
     camera_calibration_test.cpp
     render_test.cpp

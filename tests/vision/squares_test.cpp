@@ -142,7 +142,7 @@ TEST_CASE("Stability: agreeing frames without motion are stable; motion and disa
   const auto a = SquareObservations::from_position(board::Position::start());
   auto b = a;
   b.squares[12].state = SquareState::kEmpty;  // e2 lifted
-  StabilityFilter f({3, 0.002, 0.3});
+  StabilityFilter f({3, 0.002, 0.3, 8});
   CHECK(f.push(a, 0.0) == StabilityState::kSettling);
   CHECK(f.push(a, 0.0) == StabilityState::kSettling);
   CHECK(f.reason() == "2 of 3 frames so far");
@@ -155,12 +155,18 @@ TEST_CASE("Stability: agreeing frames without motion are stable; motion and disa
   CHECK(f.push(b, 0.0) == StabilityState::kMotion);  // the moving frame is still in the window
   CHECK(f.push(b, 0.0) == StabilityState::kStable);
   auto c = b;
-  c.squares[20].confidence = 0.1;
+  c.squares[20].confidence = 0.1;  // e3 unreadable: ignored in the agreement test
+  auto d = c;
+  d.squares[20].state = SquareState::kBlack;
   f.reset();
+  f.push(c, 0.0);
+  f.push(d, 0.0);
+  CHECK(f.push(c, 0.0) == StabilityState::kStable);
+  for (int i = 16; i < 28; ++i) c.squares[static_cast<size_t>(i)].confidence = 0.1;
   for (int i = 0; i < 3; ++i) f.push(c, 0.0);
   CHECK(f.state() == StabilityState::kUnreadable);
-  CHECK(f.reason().find("square e3 unreadable") != std::string::npos);
-  CHECK_THROWS_WITH_AS(StabilityFilter({1, 0.002, 0.3}), doctest::Contains("stability.window = 1"),
+  CHECK(f.reason().find("12 squares unreadable (a3 b3 c3 d3, ...)") != std::string::npos);
+  CHECK_THROWS_WITH_AS(StabilityFilter({1, 0.002, 0.3, 8}), doctest::Contains("stability.window = 1"),
                        std::invalid_argument);
 }
 

@@ -115,8 +115,9 @@ Status<ReplayError> save_manifest(const std::string& dir, const ReplayManifest& 
   return {};
 }
 
-Expected<ReplayResult, ReplayError> replay(const std::string& dir,
-                                           const std::function<void(const ReplayMove&)>& on_move) {
+Expected<ReplayResult, ReplayError> replay(
+    const std::string& dir, const std::function<void(const ReplayMove&)>& on_move,
+    const std::function<void(int, const FrameResult&)>& on_frame) {
   auto manifest = load_manifest(dir);
   if (!manifest) return fail(manifest.error().code, manifest.error().message);
   const std::string camera_path = (fs::path(dir) / manifest->camera_file).string();
@@ -195,6 +196,7 @@ Expected<ReplayResult, ReplayError> replay(const std::string& dir,
              static_cast<int>(i));
       return result;
     }
+    if (on_frame) on_frame(static_cast<int>(i), *r);
     if (r->kind == FrameResult::Kind::kMove) {
       ReplayMove m;
       m.frame = static_cast<int>(i);

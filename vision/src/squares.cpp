@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 #include <opencv2/calib3d.hpp>
@@ -29,19 +27,21 @@ struct Geometry {
 };
 
 Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o) {
-  double h_min = 1e9, d_min = 1e9, h_max = 0;
+  double h_min = 1e9, d_min = 1e9, h_max = 0, d_max = 0;
   for (const auto& p : g.pieces) {
     h_min = std::min(h_min, p.height_m);
     h_max = std::max(h_max, p.height_m);
     d_min = std::min(d_min, p.base_diameter_m);
+    d_max = std::max(d_max, p.base_diameter_m);
   }
   Geometry s;
   s.column_height = o.column_height_m > 0 ? o.column_height_m : h_min / 3;
   s.column_radius = o.column_radius_m > 0 ? o.column_radius_m : 0.3 * d_min;
-  // Occlusion mask of a found piece: the shortest piece (pawn) with a slim radius -- the
-  // region that is hidden whatever stands there.
+  // Occlusion mask of a found piece: a cylinder of the widest base plus 3 mm for a piece
+  // standing off-centre, as tall as the piece's measured height (Sampler::piece_height; at
+  // least the shortest piece).
   s.mask_height = h_min;
-  s.mask_radius = 0.4 * d_min;
+  s.mask_radius = 0.5 * d_max + 0.003;
   s.max_height = h_max;
   return s;
 }
@@ -453,7 +453,6 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
       o.state = SquareState::kEmpty;
       o.confidence = 0;
     }
-    if (std::getenv("VPERC_DEBUG")) std::fprintf(stderr, "%s x=(%.0f %.0f %.0f) E=(%.0f %.0f %.0f) dE=%.1f dW=%.1f dB=%.1f vis=%.2f\n", Square(i).to_string().c_str(), x[0], x[1], x[2], protos.empty[k][0], protos.empty[k][1], protos.empty[k][2], d[0], d[1], d[2], s.visible[k]);
     if (o.state != SquareState::kEmpty) {
       const cv::Vec3d& own = o.state == SquareState::kWhite ? protos.white : protos.black;
       const cv::Vec3d& other = o.state == SquareState::kWhite ? protos.black : protos.white;

@@ -51,6 +51,10 @@ void StabilityOptions::validate() const {
     throw std::invalid_argument("stability.max_motion = " + std::to_string(max_motion) +
                                 ": must be in [0, 1]");
   }
+  if (max_unreadable < 0 || max_unreadable > 64) {
+    throw std::invalid_argument("stability.max_unreadable = " + std::to_string(max_unreadable) +
+                                ": must be in [0, 64]");
+  }
   if (!(min_confidence >= 0 && min_confidence <= 1)) {
     throw std::invalid_argument("stability.min_confidence = " + std::to_string(min_confidence) +
                                 ": must be in [0, 1]");
@@ -95,20 +99,33 @@ StabilityState StabilityFilter::push(const SquareObservations& obs, double motio
               " frames so far";
     return state_;
   }
-  const std::string first = frames_.front().to_string();
   for (const auto& f : frames_) {
-    if (f.to_string() != first) {
-      state_ = StabilityState::kSettling;
-      reason_ = "the last " + std::to_string(window) + " frames disagree";
+    int unreadable = 0;
+    std::string which;
+    for (int i = 0; i < 64; ++i) {
+      if (f.squares[static_cast<size_t>(i)].confidence < options_.min_confidence) {
+        ++unreadable;
+        if (unreadable <= 4) which += " " + board::Square(i).to_string();
+      }
+    }
+    if (unreadable > options_.max_unreadable) {
+      state_ = StabilityState::kUnreadable;
+      reason_ = std::to_string(unreadable) + " squares unreadable (" + which.substr(1) +
+                (unreadable > 4 ? ", ..." : "") + "): is something covering the board?";
       return state_;
     }
   }
   for (int i = 0; i < 64; ++i) {
+    const auto& first = frames_.front().squares[static_cast<size_t>(i)];
     for (const auto& f : frames_) {
-      if (f.squares[static_cast<size_t>(i)].confidence < options_.min_confidence) {
-        state_ = StabilityState::kUnreadable;
-        reason_ = "square " + board::Square(i).to_string() + " unreadable (confidence " +
-                  std::to_string(f.squares[static_cast<size_t>(i)].confidence).substr(0, 4) + ")";
+      const auto& o = f.squares[static_cast<size_t>(i)];
+      if (o.confidence < options_.min_confidence || first.confidence < options_.min_confidence) {
+        continue;
+      }
+      if (o.state != first.state) {
+        state_ = StabilityState::kSettling;
+        reason_ = "the last " + std::to_string(window) + " frames disagree (square " +
+                  board::Square(i).to_string() + ")";
         return state_;
       }
     }

@@ -76,6 +76,7 @@ int run_replay(const Args& args) {
   p.positional("DIR", "replay folder")
       .option("pgn", "OUT.pgn", "PGN output file (default DIR/game.pgn; '-' = stdout only)")
       .flag("json", "print one JSON object (moves, stop, pgn)")
+      .flag("verbose", "print what every frame showed (waiting reasons, readings)")
       .flag("record", "render a new replay folder DIR instead (options below)")
       .option("camera", "CAM.yaml", "--record: camera model", "assets/cameras/sim_1280x720.yaml")
       .list("moves", "UCI...", "--record: the moves to play")
@@ -100,9 +101,19 @@ int run_replay(const Args& args) {
 
   const std::string dir = *p.get("DIR");
   const bool json = p.has("json");
-  auto r = vision::replay(dir, [&](const vision::ReplayMove& m) {
-    if (!json) std::printf("frame %3d: %s (%s)\n", m.frame, m.san.c_str(), m.uci.c_str());
-  });
+  const bool verbose = p.has("verbose") && !json;
+  auto r = vision::replay(
+      dir,
+      [&](const vision::ReplayMove& m) {
+        if (!json) std::printf("frame %3d: %s (%s)\n", m.frame, m.san.c_str(), m.uci.c_str());
+      },
+      [&](int frame, const vision::FrameResult& f) {
+        if (!verbose || f.kind == vision::FrameResult::Kind::kMove) return;
+        std::printf("frame %3d: %s %s%s\n", frame,
+                    f.kind == vision::FrameResult::Kind::kWaiting ? "waiting:" : "no change",
+                    f.reason.c_str(), f.pose_reused ? " (tags hidden, last pose reused)" : "");
+        std::printf("           %s\n", f.observation.to_string().c_str());
+      });
   if (!r) {
     std::fprintf(stderr, "error: replay: %s\n", r.error().message.c_str());
     return 2;
@@ -121,6 +132,8 @@ int run_replay(const Args& args) {
   for (size_t i = 0; i < r->moves.size() && i < expected.size(); ++i) {
     mismatch = mismatch || r->moves[i].uci != expected[i];
   }
+  // Fewer moves than recorded without a stop is a mismatch too (a move was never read).
+  if (!expected.empty() && !r->stop && r->moves.size() != expected.size()) mismatch = true;
   if (json) {
     nlohmann::json moves = nlohmann::json::array();
     for (const auto& m : r->moves) {

@@ -24,7 +24,7 @@ struct GameReaderOptions {
   TagDetectorOptions tags;
   PoseOptions pose;
   SquareOptions squares;
-  StabilityOptions stability{2, 0.002, 0.3};
+  StabilityOptions stability{2, 0.002, 0.3, 8};
   InferenceOptions inference;
   /// Re-fit the board pose on every frame (true) or keep the first pose (fixed camera).
   /// Either way, a frame whose tags are hidden (a hand) falls back to the last good pose.

@@ -76,8 +76,10 @@ struct ReplayResult {
 /// Replays DIR. A frame that cannot be used stops the replay with `stop` set (the moves read
 /// so far are kept); manifest or camera errors are returned as errors.
 /// @param on_move called after each accepted move (for live printing); may be empty.
-Expected<ReplayResult, ReplayError> replay(const std::string& dir,
-                                           const std::function<void(const ReplayMove&)>& on_move = {});
+/// @param on_frame called for every frame read (index, what the reader made of it).
+Expected<ReplayResult, ReplayError> replay(
+    const std::string& dir, const std::function<void(const ReplayMove&)>& on_move = {},
+    const std::function<void(int, const FrameResult&)>& on_frame = {});
 
 /// How to render a recorded game.
 struct RecordOptions {

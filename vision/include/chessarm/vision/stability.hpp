@@ -27,16 +27,21 @@ double board_motion(const cv::Mat& previous, const cv::Mat& current, const Camer
 struct StabilityOptions {
   int window = 3;                ///< frames that must agree (>= 2)
   double max_motion = 0.002;     ///< board_motion above this = something is moving
-  double min_confidence = 0.3;   ///< a square read below this confidence blocks stability
+  /// Squares read below this confidence are left out of the agreement test (a square hidden
+  /// behind a tall piece stays unreadable; the move inference copes with that).
+  double min_confidence = 0.3;
+  /// More unreadable squares than this in any frame of the window = something covers the
+  /// board: wait.
+  int max_unreadable = 8;
   /// @throws std::invalid_argument
   void validate() const;
 };
 
 enum class StabilityState {
-  kStable,    ///< the last `window` frames agree, no motion, every square readable
+  kStable,    ///< the last `window` frames agree on every readable square, no motion
   kSettling,  ///< not enough agreeing frames yet
   kMotion,    ///< motion in the board area (hand in view): wait
-  kUnreadable ///< frames agree but some square is unreadable (occluded): wait
+  kUnreadable ///< more than max_unreadable squares unreadable (occluded): wait
 };
 
 /// Feeds frames one by one; stable() says when the observation can be used.
