@@ -1,4 +1,5 @@
 chessarm_add_test(app SOURCES
   record_test.cpp
   board_cli_test.cpp
+  render_cli_test.cpp
   DEPS chessarm_app)

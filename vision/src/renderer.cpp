@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -261,41 +262,50 @@ struct RenderCache {
     return board_tex;
   }
 
+  // The sensor: exposure gain (with the optional gradient) and noise, float image -> 8 bit.
+  // Sensor noise: each row adds a window of a fixed pool of standard normal samples (generated
+  // once with a fixed seed), starting at an offset drawn from cv::RNG(seed) -- per-pixel
+  // N(0, sigma^2) for practical purposes at a fraction of the cost of 3 normals per pixel.
+  struct Sensor {
+    std::vector<float> gain;
+    std::vector<int> offsets;
+    const float* pool = nullptr;
+    float sigma = 0.0f;
+
+    Sensor(int w, int h, const RenderOptions& o) : gain(w), offsets(h, 0) {
+      for (int u = 0; u < w; ++u) {
+        gain[u] = static_cast<float>(255.0 * (1.0 + o.gradient * (2.0 * (u + 0.5) / w - 1.0)));
+      }
+      const std::vector<float>& p = noise_pool();
+      pool = p.data();
+      sigma = static_cast<float>(o.noise_sigma);
+      if (o.noise_sigma > 0.0) {
+        cv::RNG rng(o.seed);
+        const int span = static_cast<int>(p.size()) - 3 * w;
+        for (int& off : offsets) off = static_cast<int>(rng.uniform(0, span));
+      }
+    }
+    void row(const cv::Vec3f* in_px, uint8_t* dst, int v) const {
+      const float* in = &in_px[0][0];
+      const float* nz = pool + offsets[v];
+      const int w = static_cast<int>(gain.size());
+      for (int u = 0; u < w; ++u) {
+        for (int c = 0; c < 3; ++c) {
+          const int i = 3 * u + c;
+          dst[i] = cv::saturate_cast<uint8_t>(in[i] * gain[u] + sigma * nz[i]);
+        }
+      }
+    }
+  };
+
   cv::Mat finish(cv::Mat img, const CameraModel& camera_out, const RenderOptions& o) const {
     if (img.size() != camera_out.size()) {
       cv::resize(img, img, camera_out.size(), 0, 0, cv::INTER_AREA);
     }
     if (o.blur_sigma_px > 0.0) cv::GaussianBlur(img, img, cv::Size(0, 0), o.blur_sigma_px);
-    const int w = img.cols;
-    std::vector<float> gain(w, 255.0f);
-    for (int u = 0; u < w; ++u) {
-      gain[u] = static_cast<float>(255.0 * (1.0 + o.gradient * (2.0 * (u + 0.5) / w - 1.0)));
-    }
-    // Sensor noise: each row adds a window of a fixed pool of standard normal samples
-    // (generated once with a fixed seed), starting at an offset drawn from cv::RNG(seed) --
-    // per-pixel i.i.d. N(0, sigma^2) for practical purposes at a fraction of the cost of
-    // drawing 3 normals per pixel.
-    const std::vector<float>& pool = noise_pool();
-    std::vector<int> offsets(img.rows, 0);
-    if (o.noise_sigma > 0.0) {
-      cv::RNG rng(o.seed);
-      const int span = static_cast<int>(pool.size()) - 3 * w;
-      for (int& off : offsets) off = static_cast<int>(rng.uniform(0, span));
-    }
-    const float sigma = static_cast<float>(o.noise_sigma);
+    const Sensor sensor(img.cols, img.rows, o);
     cv::Mat out(img.size(), CV_8UC3);
-    for (int v = 0; v < img.rows; ++v) {
-      const float* in = img.ptr<float>(v);
-      uint8_t* dst = out.ptr<uint8_t>(v);
-      const float* nz = pool.data() + offsets[v];
-      for (int u = 0; u < w; ++u) {
-        for (int c = 0; c < 3; ++c) {
-          const int i = 3 * u + c;
-          const float val = in[i] * gain[u] + sigma * nz[i];
-          dst[i] = cv::saturate_cast<uint8_t>(val);
-        }
-      }
-    }
+    for (int v = 0; v < img.rows; ++v) sensor.row(img.ptr<cv::Vec3f>(v), out.ptr<uint8_t>(v), v);
     return out;
   }
 
@@ -412,7 +422,13 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
   for (const detail::Solid& s : solids) boxes.push_back(project_box(s.box_corners_B(), cam, X_CB));
 
   const int W = cam.width_px, H = cam.height_px;
-  cv::Mat img(H, W, CV_32FC3);
+  // Without supersampling or blur each finished row goes straight through the sensor model
+  // (no full-size float image: the row stays in cache).
+  const bool direct = o.supersample == 1 && o.blur_sigma_px == 0.0;
+  cv::Mat img = direct ? cv::Mat() : cv::Mat(H, W, CV_32FC3);
+  cv::Mat out = direct ? cv::Mat(H, W, CV_8UC3) : cv::Mat();
+  const std::optional<RenderCache::Sensor> sensor =
+      direct ? std::optional<RenderCache::Sensor>(std::in_place, W, H, o) : std::nullopt;
   const Eigen::Matrix3f R_BC = X_BC.linear().cast<float>();
   const Eigen::Vector3d o_B = p_BC;
   const double thick = g.thickness_m;
@@ -423,8 +439,9 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
 
   cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& range) {
     std::vector<double> depth(W);
+    std::vector<cv::Vec3f> row_buffer(direct ? W : 0);
     for (int v = range.start; v < range.end; ++v) {
-      cv::Vec3f* row = img.ptr<cv::Vec3f>(v);
+      cv::Vec3f* row = direct ? row_buffer.data() : img.ptr<cv::Vec3f>(v);
       const cv::Vec2f* ray_row = rays.data() + static_cast<size_t>(v) * W;
       for (int u = 0; u < W; ++u) {
         const Eigen::Vector3f d = R_BC * Eigen::Vector3f(ray_row[u][0], ray_row[u][1], 1.0f);
@@ -482,9 +499,10 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
                              s.albedo[2] * lit + spec);
         }
       }
+      if (direct) sensor->row(row, out.ptr<uint8_t>(v), v);
     }
   });
-  return impl_->finish(img, camera_in, o);
+  return direct ? out : impl_->finish(img, camera_in, o);
 }
 
 cv::Mat render(const SceneDescription& scene, const CameraModel& camera,
