@@ -4,6 +4,7 @@ add_library(chessarm_app STATIC
   src/commands/commands.cpp
   src/commands/arm.cpp
   src/commands/arm_driver.cpp
+  src/commands/arm_model.cpp
   src/commands/firmware_sim.cpp
   src/commands/perft.cpp
   src/commands/pgn.cpp

@@ -20,3 +20,5 @@ chessarm_add_bench(planner_plan SOURCES planner_plan.cpp DEPS chessarm::planner 
 chessarm_add_bench(arm_driver SOURCES arm_driver.cpp DEPS chessarm::arm)
 # vision-render: simulated camera frame time, 1280x720 (docs/vision_render.md).
 chessarm_add_bench(vision_render SOURCES vision_render.cpp DEPS chessarm::vision chessarm::board)
+# arm-kin: AR4 FK and IK (analytic all branches, LM, BFGS) vs KDL FK and LMA (docs/arm_kinematics.md).
+chessarm_add_bench(arm_kinematics SOURCES arm_kinematics.cpp DEPS chessarm::arm orocos-kdl)

@@ -208,11 +208,20 @@ double bfgs_attempt(const RobotModel& m, const Eigen::Isometry3d& X_t, const Eig
   for (int it = 0; it < o.max_iterations && f > f_tol; ++it) {
     ++iterations;
     d.noalias() = -(Hinv * g);
+    // Joints resting on a limit do not move outward (projected quasi-Newton step).
+    auto project = [&](VecN& dir) {
+      if (!o.respect_limits) return;
+      for (int i = 0; i < n; ++i)
+        if ((q[i] <= m.limits().lower[i] && dir[i] < 0) || (q[i] >= m.limits().upper[i] && dir[i] > 0)) dir[i] = 0;
+    };
+    project(d);
     double slope = g.dot(d);
     if (slope >= 0) {  // not a descent direction: reset to steepest descent
       Hinv.setIdentity();
       d = -g;
+      project(d);
       slope = g.dot(d);
+      if (slope >= 0) break;  // stationary on the limits
     }
     double step = 1.0, f_new = f;
     bool accepted = false;
@@ -226,7 +235,11 @@ double bfgs_attempt(const RobotModel& m, const Eigen::Isometry3d& X_t, const Eig
       }
       step *= 0.5;
     }
-    if (!accepted) break;
+    if (!accepted) {
+      if (Hinv.isIdentity(0.0)) break;  // even steepest descent cannot improve: stuck
+      Hinv.setIdentity();               // the curvature model went stale: restart from -g
+      continue;
+    }
     s = q_new - q;
     y = g_new - g;
     const double sy = s.dot(y);

@@ -38,6 +38,12 @@ int run_arm_state(const Args& args);
 int run_arm_move_joints(const Args& args);
 int run_arm_gripper(const Args& args);
 int run_arm_park(const Args& args);
+// arm model verbs: id (app/src/commands/arm_id.cpp, arm-dyn)
+int run_arm_id(const Args& args);
+// arm model verbs: fk, ik, jacobian (app/src/commands/arm_model.cpp, arm-kin)
+int run_arm_fk(const Args& args);
+int run_arm_ik(const Args& args);
+int run_arm_jacobian(const Args& args);
 // (one declaration per subcommand; keep in the order of commands.cpp)
 
 }  // namespace chessarm::app
