@@ -157,6 +157,7 @@ int main(int argc, char** argv) {
         say("info depth 1 score cp 10 pv e2e4");
         std::fprintf(stderr, "fault_engine: about to crash\n");
         std::fflush(stderr);
+        signal(SIGSEGV, SIG_DFL);  // die at once, even when a sanitizer handler is installed
         raise(SIGSEGV);
       } else if (mode == "garbage") {
         say("");
