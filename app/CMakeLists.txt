@@ -4,6 +4,7 @@ add_library(chessarm_app STATIC
   src/commands/commands.cpp
   src/commands/arm.cpp
   src/commands/arm_driver.cpp
+  src/commands/arm_id.cpp
   src/commands/arm_model.cpp
   src/commands/firmware_sim.cpp
   src/commands/perft.cpp
@@ -19,7 +20,7 @@ add_library(chessarm_app STATIC
 target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(chessarm_app PUBLIC chessarm::planner opencv_core opencv_imgproc opencv_imgcodecs)
 target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine chessarm::vision chessarm::arm
-  nlohmann_json::nlohmann_json)
+  chessarm::arm_generated nlohmann_json::nlohmann_json)
 target_compile_definitions(chessarm_app PRIVATE CHESSARM_VERSION="${PROJECT_VERSION}"
   CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chessarm_target_flags(chessarm_app)
