@@ -291,14 +291,24 @@ void FirmwareEmulator::Impl::poll_once() {
     if (moving() || !delayed.empty()) timeout_ms = 1;
   }
   ::poll(fds, static_cast<nfds_t>(n), timeout_ms);
-  std::lock_guard<std::mutex> lock(mutex);
-  char drain[64];
-  while (::read(wake_pipe[0], drain, sizeof drain) > 0) {
+  std::vector<GripperEvent> fire;
+  std::function<void(const GripperEvent&)> callback;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    char drain[64];
+    while (::read(wake_pipe[0], drain, sizeof drain) > 0) {
+    }
+    advance_to_now();
+    read_teensy();
+    read_nano();
+    flush_delayed();
+    fire.swap(pending_callbacks);
+    callback = event_callback;
   }
-  advance_to_now();
-  read_teensy();
-  read_nano();
-  flush_delayed();
+  // Outside the lock: the callback may query the emulator (joint_positions() etc.).
+  if (callback) {
+    for (const auto& e : fire) callback(e);
+  }
 }
 
 void FirmwareEmulator::Impl::advance_to_now() {
@@ -488,7 +498,7 @@ void FirmwareEmulator::Impl::gripper_event(bool pneumatic) {
   e.closed = pneumatic ? gripper.output8 : gripper.servo_deg < 15.0;
   e.q = true_q();
   if (events.size() < 100000) events.push_back(e);
-  if (event_callback) event_callback(e);
+  if (event_callback) pending_callbacks.push_back(e);  // run after the lock is released
 }
 
 Eigen::VectorXd FirmwareEmulator::Impl::true_q() const {

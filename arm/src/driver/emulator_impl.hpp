@@ -154,6 +154,7 @@ struct FirmwareEmulator::Impl {
   GripperState gripper;
   std::vector<GripperEvent> events;
   std::function<void(const GripperEvent&)> event_callback;
+  std::vector<GripperEvent> pending_callbacks;
 };
 
 }  // namespace chessarm::arm::driver

@@ -183,8 +183,10 @@ class Ros21Driver final : public ArmDriver {
     const std::string model = to_string(options_.model);
     const std::string st = "STA2.1.0B" + model + "\n";
     DriverError last{Code::kTimeout, ""};
-    // The ROS driver resends ST until the Teensy (which may be booting) answers.
-    for (int attempt = 0; attempt < 3; ++attempt) {
+    // The ROS driver resends ST until the Teensy (which may be booting) answers. Keep trying
+    // for >= 1.2 s so a board in its error state (one ER line per 1000 ms) is recognised.
+    const int attempts = std::max<int>(3, static_cast<int>(1200 / std::max<long>(1, options_.reply_timeout.count())) + 1);
+    for (int attempt = 0; attempt < attempts; ++attempt) {
       if (auto s = transport_.write(st); !s) return s;
       auto line = read_reply("ST", options_.reply_timeout, "handshake (ST)");
       if (!line) {
@@ -219,7 +221,8 @@ class Ros21Driver final : public ArmDriver {
     }
     if (last.code == Code::kTimeout) {
       return fail(Code::kTimeout, "the board at " + transport_.device() +
-                                      " does not answer the ST handshake (3 tries, " +
+                                      " does not answer the ST handshake (" +
+                                      std::to_string(attempts) + " tries, " +
                                       std::to_string(options_.reply_timeout.count()) +
                                       " ms each): is it an AR4 Teensy with firmware 2.1.0?");
     }

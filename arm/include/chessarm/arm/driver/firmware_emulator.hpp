@@ -97,7 +97,8 @@ class FirmwareEmulator {
   Eigen::VectorXd joint_velocities() const;
   GripperState gripper_state() const;
   std::vector<GripperEvent> gripper_events() const;
-  /// Called from the serving thread on every gripper action (keep it short).
+  /// Called from the serving thread after every gripper action (outside the emulator's lock,
+  /// so it may call the accessors; keep it short: the boards are not served meanwhile).
   void on_gripper_event(std::function<void(const GripperEvent&)> callback);
 
   /// E-stop button: press latches (motion stops); release allows RE to clear the latch.
