@@ -22,3 +22,6 @@ chessarm_add_bench(arm_driver SOURCES arm_driver.cpp DEPS chessarm::arm)
 chessarm_add_bench(vision_render SOURCES vision_render.cpp DEPS chessarm::vision chessarm::board)
 # arm-kin: AR4 FK and IK (analytic all branches, LM, BFGS) vs KDL FK and LMA (docs/arm_kinematics.md).
 chessarm_add_bench(arm_kinematics SOURCES arm_kinematics.cpp DEPS chessarm::arm orocos-kdl)
+# vision-perception: locate + classify on 1280x720 renders, decimation sweep, move-detection
+# accuracy over the replays and a generated set (docs/vision_perception.md).
+chessarm_add_bench(vision_perception SOURCES vision_perception.cpp DEPS chessarm::vision chessarm::board)

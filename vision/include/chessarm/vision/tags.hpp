@@ -35,10 +35,14 @@ struct TagDetectorOptions {
   std::string family = "tag36h11";
   /// apriltag quad_decimate: quad detection on an image decimated by this factor; decoding stays
   /// at full resolution, so corner accuracy is unaffected (apriltag README "Tuning").
-  /// 2 is the measured choice for 1280x720 (bench/vision_perception.cpp).
+  /// 2 is the measured choice for 1280x720 (bench/vision_perception.cpp): 3 loses the far,
+  /// small tags; 1 costs ~4x more.
   double quad_decimate = 2.0;
-  /// apriltag quad_sigma: Gaussian blur sigma [px] before quad detection (0 = none).
-  double quad_sigma = 0.0;
+  /// apriltag quad_sigma: Gaussian blur sigma [px] of the image used for quad detection only
+  /// (0 = none). 0.8 is the value apriltag.h suggests for noisy images; measured here it also
+  /// makes quad detection ~6x cheaper on a noisy 1280x720 frame (fewer spurious edge
+  /// segments) with the same 8 tags and corner error (docs/vision_perception.md).
+  double quad_sigma = 0.8;
   /// apriltag decode_sharpening (library default 0.25).
   double decode_sharpening = 0.25;
   /// Worker threads inside the detector.
