@@ -65,10 +65,17 @@ std::optional<CollisionHit> first_collision_on_trajectory(CollisionScene& scene,
                                                           double resolution_m) {
   const auto& pts = traj.points;
   Contact c;
+  Eigen::VectorXd r_next = pts.empty() ? Eigen::VectorXd() : scene.lever_arms(pts[0].q);
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (scene.in_collision(pts[i].q, &c)) return CollisionHit{pts[i].t, c, pts[i].q};
     if (i + 1 == pts.size()) break;
-    const int steps = segment_steps(scene, pts[i].q, pts[i + 1].q, resolution_m);
+    // Lever arms at both ends (each sample's computed once), 10 % headroom as in
+    // segment_steps.
+    const Eigen::VectorXd r_here = r_next;
+    r_next = scene.lever_arms(pts[i + 1].q);
+    const double travel =
+        1.1 * r_here.cwiseMax(r_next).dot((pts[i + 1].q - pts[i].q).cwiseAbs());
+    const int steps = std::max(1, static_cast<int>(std::ceil(travel / resolution_m)));
     for (int k = 1; k < steps; ++k) {
       const double t = pts[i].t + (pts[i + 1].t - pts[i].t) * k / steps;
       const Eigen::VectorXd q = traj.at(t).q;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -168,6 +170,36 @@ struct Ctx {
     return std::min(cfg.gripper.max_opening_m,
                     cfg.board.piece(t).grasp_diameter_m + 2 * cfg.finger_clearance_m);
   }
+  // Highest top [m, z_R] of the standing pieces (except `skip`) whose base comes within
+  // `reach` of the horizontal segment a-b: the corridor the fingers or a carried piece sweep.
+  double z_top_near(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int skip,
+                    double reach) const {
+    double z = cfg.X_RB.translation().z();
+    const Eigen::Vector2d a2 = a.head<2>(), ab = b.head<2>() - a.head<2>();
+    const double l2 = ab.squaredNorm();
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const PhysicalPiece& p = pieces[i];
+      if (p.object_id < 0 || static_cast<int>(i) == skip) continue;
+      const auto& d = cfg.board.piece(p.piece.type);
+      const Eigen::Vector2d c = p.p_R.head<2>();
+      const double u = l2 > 0.0 ? std::clamp((c - a2).dot(ab) / l2, 0.0, 1.0) : 0.0;
+      if ((a2 + u * ab - c).norm() <= reach + 0.5 * d.base_diameter_m) {
+        z = std::max(z, p.p_R.z() + d.height_m);
+      }
+    }
+    return z;
+  }
+  // Sideways reach around the TCP axis [m] of the open fingers (approach, retreat) or of the
+  // closed fingers and the carried piece, plus 5 mm.
+  double corridor_open() const {
+    return 0.5 * cfg.gripper.max_opening_m + cfg.gripper.finger_thickness_m + 0.005;
+  }
+  double corridor_carry(board::PieceType t) const {
+    const auto& d = cfg.board.piece(t);
+    return std::max(0.5 * d.base_diameter_m,
+                    0.5 * d.grasp_diameter_m + cfg.gripper.finger_thickness_m) +
+           0.005;
+  }
   // Highest piece top in the world [m, z_R].
   double z_top() const {
     double z = cfg.X_RB.translation().z();
@@ -225,12 +257,17 @@ Status<PlanError> add_motion(Ctx& ctx, const std::vector<Eigen::VectorXd>& path,
       return Unexpected(PlanError{Code::kInternal, description + ": " + s.error().message});
     }
     hit = first_collision_on_trajectory(ctx.scene, *traj, ctx.cfg.motion.check_resolution_m);
+    if (std::getenv("CHESSARM_PLANNER_DEBUG")) {
+      std::fprintf(stderr, "[planner] %s: blend %.3f -> %zu points, %.2f s%s%s\n",
+                   description.c_str(), r, blended.size(), traj->duration(),
+                   hit ? ", collides: " : "", hit ? (hit->contact.a + " / " + hit->contact.b).c_str() : "");
+    }
     if (hit) continue;
     PlanStep step;
     step.kind = PlanStep::Kind::kMotion;
     step.description = std::move(description);
     step.used_rrt = used_rrt;
-    auto [d, pair] = min_clearance_on_trajectory(ctx.scene, *traj, 6);
+    auto [d, pair] = min_clearance_on_trajectory(ctx.scene, *traj, 16);
     step.min_clearance_m = d;
     if (d < ctx.plan.min_clearance_m) {
       ctx.plan.min_clearance_m = d;
@@ -259,9 +296,36 @@ void add_gripper(Ctx& ctx, double width, bool grasp, std::string description) {
   ctx.scene.set_finger_opening(width);
 }
 
+// One motion: `pre` (ends where the transit starts) -> transit to q_goal -> `post` (starts at
+// q_goal). The transit is first the direct joint segment; only if that trajectory collides is
+// plan_transit asked (RRTConnect + simplification when the direct segment is blocked).
+Status<PlanError> add_leg(Ctx& ctx, const std::vector<Eigen::VectorXd>& pre,
+                          const Eigen::VectorXd& q_goal, const std::vector<Eigen::VectorXd>& post,
+                          const std::string& description) {
+  std::vector<std::size_t> junctions;
+  auto build = [&](const std::vector<Eigen::VectorXd>& transit) {
+    std::vector<Eigen::VectorXd> path = pre;
+    junctions.clear();
+    junctions.push_back(append(path, transit));
+    for (std::size_t k = 1; k + 1 < transit.size(); ++k) {
+      junctions.push_back(junctions.front() + k);
+    }
+    if (!post.empty()) junctions.push_back(append(path, post));
+    return path;
+  };
+  auto direct = add_motion(ctx, build({pre.back(), q_goal}), junctions, description, false);
+  if (direct || direct.error().code != Code::kNoPath) return direct;
+  auto transit =
+      plan_transit(ctx.scene, pre.back(), q_goal, ctx.cfg.model.limits(), ctx.cfg.motion);
+  if (!transit) return Unexpected(from_motion(transit.error(), description));
+  if (!transit->used_rrt) return direct;  // the transit is free: the collision is elsewhere
+  return add_motion(ctx, build(transit->path), junctions, description, true);
+}
+
 // Dense joint path of the retreat from the last place up to height z (or just [q]).
 Expected<std::vector<Eigen::VectorXd>, PlanError> retreat(Ctx& ctx, double z) {
   if (!ctx.last_place) return std::vector<Eigen::VectorXd>{ctx.q};
+  z = std::max(z, ctx.last_place->translation().z() + 0.01);
   auto line = cartesian_line(ctx.cfg.model, *ctx.last_place, raised(*ctx.last_place, z), ctx.q);
   if (!line) return Unexpected(from_motion(line.error(), "retreat after the last place"));
   return *line;
@@ -280,13 +344,20 @@ struct Poses {
 };
 
 // IK feasibility of the four key poses of a transfer with jaw yaw psi.
-Expected<Poses, PlanError> key_poses(Ctx& ctx, const PhysicalPiece& piece,
-                                     const Eigen::Vector3d& to_R, const std::string& to_text,
-                                     double psi) {
+// With `local`, transit heights clear only the pieces near the path (corridor from the TCP to
+// the piece, and from the piece to its destination); else the tallest piece anywhere.
+Expected<Poses, PlanError> key_poses(Ctx& ctx, int piece_index, const Eigen::Vector3d& to_R,
+                                     const std::string& to_text, double psi, bool local) {
+  const PhysicalPiece& piece = ctx.pieces[piece_index];
   const auto& d = ctx.cfg.board.piece(piece.piece.type);
-  const double z_top = ctx.z_top();
-  const double z_empty = z_top + ctx.cfg.transit_margin_m;
-  const double z_carry = z_top + ctx.cfg.transit_margin_m + d.grasp_height_m;
+  const Eigen::Vector3d tcp = arm::fk_tool(ctx.cfg.model, ctx.q).translation();
+  const double z_top_pick =
+      local ? ctx.z_top_near(tcp, piece.p_R, -1, ctx.corridor_open()) : ctx.z_top();
+  const double z_top_carry =
+      local ? ctx.z_top_near(piece.p_R, to_R, piece_index, ctx.corridor_carry(piece.piece.type))
+            : ctx.z_top();
+  const double z_empty = z_top_pick + ctx.cfg.transit_margin_m;
+  const double z_carry = z_top_carry + ctx.cfg.transit_margin_m + d.grasp_height_m;
   Poses p;
   p.psi = psi;
   p.grasp = detail::top_down(piece.p_R + Eigen::Vector3d(0, 0, d.grasp_height_m), psi);
@@ -330,17 +401,31 @@ Status<PlanError> plan_transfer(Ctx& ctx, const Transfer& tr, double next_open) 
   // Choose the jaw yaw: every feasible candidate, cheapest first.
   std::vector<Poses> options;
   std::optional<PlanError> first_error;
-  for (double psi : yaw_candidates(ctx.psi0)) {
-    auto p = key_poses(ctx, piece, tr.to_R, tr.to_text, psi);
-    if (p) {
-      options.push_back(*p);
-    } else if (!first_error) {
-      first_error = p.error();
+  // Low (local) transit heights first, cheapest yaw first; then the global heights.
+  for (bool local : {true, false}) {
+    std::vector<Poses> group;
+    for (double psi : yaw_candidates(ctx.psi0)) {
+      auto p = key_poses(ctx, tr.piece, tr.to_R, tr.to_text, psi, local);
+      if (p) {
+        group.push_back(*p);
+      } else if (!first_error) {
+        first_error = p.error();
+      }
+    }
+    std::sort(group.begin(), group.end(),
+              [](const Poses& a, const Poses& b) { return a.cost < b.cost; });
+    for (const Poses& p : group) {
+      const bool same_as_local = !local && std::any_of(options.begin(), options.end(),
+          [&](const Poses& o) {
+            return o.psi == p.psi && std::abs(o.above_grasp.translation().z() -
+                                              p.above_grasp.translation().z()) < 1e-9 &&
+                   std::abs(o.above_place.translation().z() - p.above_place.translation().z()) <
+                       1e-9;
+          });
+      if (!same_as_local) options.push_back(p);
     }
   }
   if (options.empty()) return Unexpected(*first_error);
-  std::sort(options.begin(), options.end(),
-            [](const Poses& a, const Poses& b) { return a.cost < b.cost; });
 
   const auto& d = ctx.cfg.board.piece(piece.piece.type);
   const double open = ctx.open_width(piece.piece.type);
@@ -370,28 +455,13 @@ Status<PlanError> plan_transfer(Ctx& ctx, const Transfer& tr, double next_open) 
     ctx.scene.allow_gripper_contact(piece.object_id);
     auto path = retreat(ctx, p.above_grasp.translation().z());
     if (!path) return Unexpected(path.error());
-    std::vector<std::size_t> junctions;
-    auto transit = plan_transit(ctx.scene, path->back(), p.q_above_grasp,
-                                ctx.cfg.model.limits(), ctx.cfg.motion);
-    if (!transit) {
-      last_error = from_motion(transit.error(), "moving above the " + from_text);
-      undo();
-      continue;
-    }
-    junctions.push_back(append(*path, transit->path));
-    for (std::size_t k = 1; k + 1 < transit->path.size(); ++k) {
-      junctions.push_back(junctions.front() + k);
-    }
     auto down = cartesian_line(ctx.cfg.model, p.above_grasp, p.grasp, p.q_above_grasp);
     if (!down) {
       last_error = from_motion(down.error(), "descending to the " + from_text);
       undo();
       continue;
     }
-    junctions.push_back(append(*path, *down));
-    if (auto s = add_motion(ctx, *path, junctions, "approach the " + from_text,
-                            transit->used_rrt);
-        !s) {
+    if (auto s = add_leg(ctx, *path, p.q_above_grasp, *down, "approach the " + from_text); !s) {
       last_error = s.error();
       undo();
       continue;
@@ -422,19 +492,6 @@ Status<PlanError> plan_transfer(Ctx& ctx, const Transfer& tr, double next_open) 
       undo();
       continue;
     }
-    std::vector<Eigen::VectorXd> carry = *lift;
-    std::vector<std::size_t> cj;
-    auto transit2 = plan_transit(ctx.scene, carry.back(), p.q_above_place,
-                                 ctx.cfg.model.limits(), ctx.cfg.motion);
-    if (!transit2) {
-      last_error = from_motion(transit2.error(),
-                               "carrying the " + piece.piece.name() + " to " + tr.to_text);
-      restore_piece();
-      undo();
-      continue;
-    }
-    cj.push_back(append(carry, transit2->path));
-    for (std::size_t k = 1; k + 1 < transit2->path.size(); ++k) cj.push_back(cj.front() + k);
     auto down2 = cartesian_line(ctx.cfg.model, p.above_place, p.place, p.q_above_place);
     if (!down2) {
       last_error = from_motion(down2.error(), "descending to " + tr.to_text);
@@ -442,9 +499,8 @@ Status<PlanError> plan_transfer(Ctx& ctx, const Transfer& tr, double next_open) 
       undo();
       continue;
     }
-    cj.push_back(append(carry, *down2));
-    if (auto s = add_motion(ctx, carry, cj,
-                            "carry the " + from_text + " to " + tr.to_text, transit2->used_rrt);
+    if (auto s = add_leg(ctx, *lift, p.q_above_place, *down2,
+                         "carry the " + from_text + " to " + tr.to_text);
         !s) {
       last_error = s.error();
       restore_piece();
@@ -620,21 +676,18 @@ Expected<MovePlan, PlanError> plan_move(const PlannerConfig& config,
     if (!home) return Unexpected(home.error());
     ctx.scene.clear_allowed();
     if (ctx.released >= 0) ctx.scene.allow_gripper_contact(ctx.pieces[ctx.released].object_id);
-    const double z_up = ctx.z_top() + config.transit_margin_m;
+    const Eigen::Vector3d tcp = arm::fk_tool(config.model, ctx.q).translation();
+    const Eigen::Vector3d home_tcp = arm::fk_tool(config.model, *home).translation();
+    const double z_up = ctx.z_top_near(tcp, home_tcp, -1, ctx.corridor_open()) +
+                        config.transit_margin_m;
     auto path = retreat(ctx, z_up);
     if (!path) return Unexpected(path.error());
-    auto transit = plan_transit(ctx.scene, path->back(), *home, limits, config.motion);
-    if (!transit) return Unexpected(from_motion(transit.error(), "returning home"));
-    std::vector<std::size_t> junctions{append(*path, transit->path)};
-    for (std::size_t k = 1; k + 1 < transit->path.size(); ++k) {
-      junctions.push_back(junctions.front() + k);
-    }
-    if (auto s = add_motion(ctx, *path, junctions, "return to the rest pose", transit->used_rrt);
-        !s) {
+    if (auto s = add_leg(ctx, *path, *home, {}, "return to the rest pose"); !s) {
       return Unexpected(s.error());
     }
   }
   ctx.plan.q_end = ctx.q;
+  ctx.plan.collision_checks = ctx.scene.checks();
   ctx.plan.planning_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return std::move(ctx.plan);

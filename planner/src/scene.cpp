@@ -51,14 +51,99 @@ double bounding_radius(const Shape& s) {
   return 0.0;
 }
 
+// A capsule that contains a shape: segment p0-p1 in the shape's frame and a radius. Boxes get
+// the segment along their longest axis and the radius of their cross-section's half-diagonal;
+// cylinders and capsules their axis; spheres a point.
+struct Bound {
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
+  double r = 0.0;
+};
+
+Bound local_bound(const Shape& s) {
+  Bound b;
+  switch (s.kind) {
+    case Shape::Kind::kBox: {
+      Eigen::Index k = 0;
+      s.dims.maxCoeff(&k);
+      Eigen::Vector3d half = 0.5 * s.dims;
+      b.p1[k] = half[k];
+      b.p0[k] = -half[k];
+      half[k] = 0.0;
+      b.r = half.norm();
+      break;
+    }
+    case Shape::Kind::kCapsule:
+      b.p0.z() = -0.5 * s.dims.y();
+      b.p1.z() = 0.5 * s.dims.y();
+      b.r = s.dims.x();
+      break;
+    case Shape::Kind::kCylinder:
+      b.p0.z() = -0.5 * s.dims.y();
+      b.p1.z() = 0.5 * s.dims.y();
+      b.r = s.dims.x();
+      break;
+    case Shape::Kind::kSphere:
+      b.r = s.dims.x();
+      break;
+  }
+  return b;
+}
+
+Bound transformed(const Bound& b, const Eigen::Isometry3d& X) {
+  return {X * b.p0, X * b.p1, b.r};
+}
+
+// Squared distance between segments p1-q1 and p2-q2 (Ericson, "Real-Time Collision Detection",
+// 2005, §5.1.9 ClosestPtSegmentSegment).
+double segment_distance2(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                         const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  constexpr double kEps = 1e-18;
+  double s = 0.0, t = 0.0;
+  if (a <= kEps && e <= kEps) return r.squaredNorm();
+  if (a <= kEps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kEps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p1 + d1 * s) - (p2 + d2 * t)).squaredNorm();
+}
+
+// False when the bounding capsules are apart: the shapes cannot touch.
+bool bounds_touch(const Bound& a, const Bound& b) {
+  const double rr = a.r + b.r;
+  return segment_distance2(a.p0, a.p1, b.p0, b.p1) <= rr * rr;
+}
+
 double aabb_distance(const fcl::AABBd& a, const fcl::AABBd& b) {
   const Eigen::Vector3d gap =
       (a.min_ - b.max_).cwiseMax(b.min_ - a.max_).cwiseMax(Eigen::Vector3d::Zero());
   return gap.norm();
 }
 
-bool collide_pair(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
-  if (!a.getAABB().overlap(b.getAABB())) return false;
+inline bool overlap(const fcl::AABBd& a, const fcl::AABBd& b) {
+  return a.min_[0] <= b.max_[0] && b.min_[0] <= a.max_[0] && a.min_[1] <= b.max_[1] &&
+         b.min_[1] <= a.max_[1] && a.min_[2] <= b.max_[2] && b.min_[2] <= a.max_[2];
+}
+
+// Exact test of two objects whose AABBs overlap (callers test the cached boxes first).
+bool collide_exact(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
   fcl::CollisionRequestd req;
   fcl::CollisionResultd res;
   fcl::collide(&a, &b, req, res);
@@ -190,17 +275,21 @@ struct CollisionScene::Impl {
     RobotBody spec;
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
     std::unique_ptr<fcl::CollisionObjectd> object;
+    fcl::AABBd box;  // cached world-frame AABB (FCL's getAABB is an out-of-line call)
+    Bound local, world;  // bounding capsule in the body's frame S / in R
     double radius = 0.0;
   };
   struct Object {
     WorldObject spec;
     std::unique_ptr<fcl::CollisionObjectd> object;
+    fcl::AABBd box;
+    Bound world;
   };
 
   arm::RobotModel model;
   std::vector<Body> bodies;  // robot; the held piece, when attached, is the last entry
   bool holding = false;
-  std::map<int, Object> objects;
+  std::vector<std::pair<int, Object>> objects;  // sorted by id (ids only grow)
   int next_id = 0;
   double opening = 0.02;
   std::set<int> allowed;  // world ids the gripper group may touch
@@ -216,6 +305,7 @@ struct CollisionScene::Impl {
     b.geometry = make_geometry(spec.shape);
     b.object = std::make_unique<fcl::CollisionObjectd>(b.geometry);
     b.radius = bounding_radius(spec.shape);
+    b.local = local_bound(spec.shape);
     b.spec = std::move(spec);
     return b;
   }
@@ -243,8 +333,11 @@ struct CollisionScene::Impl {
     X_RG = X_RL.back() * (model.link_home_poses().back().inverse() * model.flange_home_pose()) *
            model.X_EG();
     for (Body& b : bodies) {
-      b.object->setTransform(body_pose(b));
+      const Eigen::Isometry3d X = body_pose(b);
+      b.object->setTransform(X);
       b.object->computeAABB();
+      b.box = b.object->getAABB();
+      b.world = transformed(b.local, X);
     }
   }
 
@@ -286,17 +379,26 @@ int CollisionScene::add_object(WorldObject object) {
   auto geometry = make_geometry(object.shape);
   o.object = std::make_unique<fcl::CollisionObjectd>(geometry, object.X_RS);
   o.object->computeAABB();
+  o.box = o.object->getAABB();
+  o.world = transformed(local_bound(object.shape), object.X_RS);
   o.spec = std::move(object);
   const int id = impl_->next_id++;
-  impl_->objects.emplace(id, std::move(o));
+  impl_->objects.emplace_back(id, std::move(o));
   return id;
 }
 
-void CollisionScene::remove_object(int id) { impl_->objects.erase(id); }
+void CollisionScene::remove_object(int id) {
+  auto& v = impl_->objects;
+  auto it = std::lower_bound(v.begin(), v.end(), id,
+                             [](const auto& e, int key) { return e.first < key; });
+  if (it != v.end() && it->first == id) v.erase(it);
+}
 
 const WorldObject& CollisionScene::object(int id) const {
-  auto it = impl_->objects.find(id);
-  CHESSARM_ASSERT_MSG(it != impl_->objects.end(), "unknown world object id");
+  const auto& v = impl_->objects;
+  auto it = std::lower_bound(v.begin(), v.end(), id,
+                             [](const auto& e, int key) { return e.first < key; });
+  CHESSARM_ASSERT_MSG(it != v.end() && it->first == id, "unknown world object id");
   return it->second.spec;
 }
 
@@ -340,7 +442,9 @@ void CollisionScene::disable_pairs_colliding_at(const Eigen::VectorXd& q) {
   for (std::size_t i = 0; i < b.size(); ++i) {
     for (std::size_t j = i + 1; j < b.size(); ++j) {
       if (impl_->is_held(i) || impl_->is_held(j)) continue;
-      if (collide_pair(*b[i].object, *b[j].object)) impl_->disabled.insert({i, j});
+      if (overlap(b[i].box, b[j].box) && collide_exact(*b[i].object, *b[j].object)) {
+        impl_->disabled.insert({i, j});
+      }
     }
   }
 }
@@ -349,18 +453,30 @@ bool CollisionScene::in_collision(const Eigen::VectorXd& q, Contact* first) {
   Impl& s = *impl_;
   ++s.checks;
   s.update(q);
-  for (std::size_t i = 0; i < s.bodies.size(); ++i) {
-    const fcl::CollisionObjectd& bi = *s.bodies[i].object;
-    for (const auto& [id, o] : s.objects) {
-      if (s.world_pair_allowed(i, o, id)) continue;
-      if (collide_pair(bi, *o.object)) {
+  // Union of the moving bodies' boxes: world objects outside it are skipped at once.
+  fcl::AABBd all;
+  bool any = false;
+  for (const Impl::Body& b : s.bodies) {
+    if (b.spec.frame == BodyFrame::kBase) continue;
+    all = any ? all + b.box : b.box;
+    any = true;
+  }
+  for (const auto& [id, o] : s.objects) {
+    if (!overlap(all, o.box)) continue;
+    for (std::size_t i = 0; i < s.bodies.size(); ++i) {
+      if (!overlap(s.bodies[i].box, o.box) || s.world_pair_allowed(i, o, id)) continue;
+      if (!bounds_touch(s.bodies[i].world, o.world)) continue;
+      if (collide_exact(*s.bodies[i].object, *o.object)) {
         if (first) *first = {s.bodies[i].spec.name, o.spec.name, 0.0};
         return true;
       }
     }
+  }
+  for (std::size_t i = 0; i < s.bodies.size(); ++i) {
     for (std::size_t j = i + 1; j < s.bodies.size(); ++j) {
-      if (!s.self_pair_checked(i, j)) continue;
-      if (collide_pair(bi, *s.bodies[j].object)) {
+      if (!overlap(s.bodies[i].box, s.bodies[j].box) || !s.self_pair_checked(i, j)) continue;
+      if (!bounds_touch(s.bodies[i].world, s.bodies[j].world)) continue;
+      if (collide_exact(*s.bodies[i].object, *s.bodies[j].object)) {
         if (first) *first = {s.bodies[i].spec.name, s.bodies[j].spec.name, 0.0};
         return true;
       }
@@ -374,8 +490,9 @@ double CollisionScene::clearance(const Eigen::VectorXd& q, Contact* closest,
   Impl& s = *impl_;
   ++s.checks;
   s.update(q);
-  // Candidate pairs with their AABB distance (a lower bound of the true distance); exact
-  // distances are computed in increasing order of the bound until it exceeds the best found.
+  // Candidate pairs with their AABB distance (a lower bound of the true distance). The exact
+  // distance of the most promising pair gives a first bound; only pairs whose box distance is
+  // below it are then evaluated, in increasing order of that bound.
   struct Candidate {
     double bound;
     std::size_t i;
@@ -385,29 +502,45 @@ double CollisionScene::clearance(const Eigen::VectorXd& q, Contact* closest,
   std::vector<Candidate> candidates;
   candidates.reserve(s.bodies.size() * (s.objects.size() + s.bodies.size()));
   for (std::size_t i = 0; i < s.bodies.size(); ++i) {
-    const fcl::CollisionObjectd& bi = *s.bodies[i].object;
+    if (s.bodies[i].spec.frame == BodyFrame::kBase) continue;
     for (const auto& [id, o] : s.objects) {
       if (s.world_pair_allowed(i, o, id)) continue;
-      candidates.push_back({aabb_distance(bi.getAABB(), o.object->getAABB()), i, o.object.get(),
+      candidates.push_back({aabb_distance(s.bodies[i].box, o.box), i, o.object.get(),
                             &o.spec.name});
     }
     for (std::size_t j = i + 1; include_self && j < s.bodies.size(); ++j) {
       if (!s.self_pair_checked(i, j)) continue;
-      candidates.push_back({aabb_distance(bi.getAABB(), s.bodies[j].object->getAABB()), i,
+      candidates.push_back({aabb_distance(s.bodies[i].box, s.bodies[j].box), i,
                             s.bodies[j].object.get(), &s.bodies[j].spec.name});
     }
   }
-  std::sort(candidates.begin(), candidates.end(),
-            [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
   double best = std::numeric_limits<double>::infinity();
   Contact pair;
-  for (const Candidate& c : candidates) {
-    if (c.bound >= best) break;
+  if (candidates.empty()) {
+    if (closest) *closest = pair;
+    return best;
+  }
+  auto evaluate = [&](const Candidate& c) {
     const double d = distance_pair(*s.bodies[c.i].object, *c.other);
     if (d < best) {
       best = d;
       pair = {s.bodies[c.i].spec.name, *c.other_name, d};
     }
+  };
+  auto first_it = std::min_element(
+      candidates.begin(), candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
+  evaluate(*first_it);
+  const Candidate* first_ptr = &*first_it;
+  std::vector<const Candidate*> rest;
+  for (const Candidate& c : candidates) {
+    if (&c != first_ptr && c.bound < best) rest.push_back(&c);
+  }
+  std::sort(rest.begin(), rest.end(),
+            [](const Candidate* a, const Candidate* b) { return a->bound < b->bound; });
+  for (const Candidate* c : rest) {
+    if (c->bound >= best) break;
+    evaluate(*c);
   }
   if (closest) *closest = pair;
   return best;

@@ -115,7 +115,14 @@ TEST_CASE("Planner: a quiet opening move is pick, carry, place, home and verifie
   CHECK(plan.tray_slots_used.empty());
   CHECK(plan.min_clearance_m > 0.0);
   CHECK(plan.total_arm_time_s > 1.0);
-  MESSAGE("g1f3 arm time " << plan.total_arm_time_s << " s, min clearance "
+  for (const auto& s : plan.steps) {
+    if (s.kind == planner::PlanStep::Kind::kMotion) {
+      MESSAGE(s.description << ": " << s.trajectory.duration() << " s, "
+                            << s.trajectory.points.size() << " samples");
+    }
+  }
+  MESSAGE("g1f3 arm time " << plan.total_arm_time_s << " s, " << plan.collision_checks
+                           << " collision checks, min clearance "
                            << plan.min_clearance_m * 1000 << " mm (" << plan.min_clearance_pair
                            << "), planned in " << plan.planning_time_s * 1000 << " ms");
 }

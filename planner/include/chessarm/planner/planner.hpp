@@ -63,12 +63,14 @@ struct PlannerConfig {
   /// Vertical margin [m] between the lowest point of the gripper or carried piece and the top
   /// of the tallest piece during transit.
   double transit_margin_m = 0.02;
-  /// Rest configuration [rad] (the arm parks here after a move, clear of the camera's view of
-  /// the board); empty = computed from `home_tcp_B` and `home_height_m` by IK.
+  /// Rest configuration [rad] (the arm waits here between moves); empty = computed from
+  /// `home_tcp_B` and `home_height_m` by IK. Default: TCP 0.12 m above the board between
+  /// ranks 6 and 7, near the middle of the arm's work (short moves; see docs/planner.md) --
+  /// move it off the board if the camera must see every square with the arm at rest.
   Eigen::VectorXd q_home;
   /// TCP point of the home pose in B [m] (x, y) and its height above the surface.
-  Eigen::Vector2d home_tcp_B = Eigen::Vector2d(0.195, 0.42);
-  double home_height_m = 0.20;
+  Eigen::Vector2d home_tcp_B = Eigen::Vector2d(0.195, 0.25);
+  double home_height_m = 0.12;
   /// Return to q_home at the end of every move plan.
   bool return_home = true;
 
@@ -129,6 +131,7 @@ struct MovePlan {
   std::string person_request;
   Eigen::VectorXd q_end;          ///< the arm's configuration after the last motion
   double planning_time_s = 0.0;   ///< wall time of plan_move
+  long long collision_checks = 0; ///< collision / distance queries made while planning
 };
 
 /// The configuration where the arm rests (config.q_home, or IK of the home TCP pose).
