@@ -22,9 +22,9 @@
 namespace chessarm::planner {
 
 struct MotionOptions {
-  /// Largest travel of any robot point between checked states [m] (default 3 mm, well under
+  /// Largest travel of any robot point between checked states [m] (default 4 mm, well under
   /// the smallest gap between neighbouring pieces the fingers pass).
-  double check_resolution_m = 0.003;
+  double check_resolution_m = 0.004;
   /// Wall-clock budget of one RRTConnect query [s].
   double rrt_time_budget_s = 0.5;
   /// Wall-clock budget of path simplification [s].
