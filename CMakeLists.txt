@@ -42,5 +42,8 @@ endif()
 if(CHESSARM_BENCH)
   add_subdirectory(bench)
 endif()
+if(CHESSARM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(cmake/Install.cmake)

@@ -1,0 +1,36 @@
+// libFuzzer harness: camera calibration YAML (vision::CameraModel::load on a temp file, as
+// `--camera <file>` loads it). An accepted model must save and load back.
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "chessarm/vision/camera_model.hpp"
+
+namespace {
+std::string temp_path(const char* suffix) {
+  return "/tmp/chessarm_fuzz_" + std::to_string(::getpid()) + suffix;
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size > 16 * 1024) return 0;
+  static const std::string path = temp_path("_camera.yaml");
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) std::abort();
+  if (size) std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  auto model = chessarm::vision::CameraModel::load(path);
+  std::remove(path.c_str());
+  if (model) {
+    static const std::string saved = temp_path("_camera_saved.yaml");
+    if (!model->save(saved)) std::abort();
+    auto again = chessarm::vision::CameraModel::load(saved);
+    std::remove(saved.c_str());
+    if (!again) std::abort();  // a model we accepted and wrote must load back
+  }
+  return 0;
+}
