@@ -16,13 +16,28 @@ add_library(chessarm_app STATIC
   src/commands/render.cpp
   src/commands/calibrate.cpp
   src/game/record.cpp
+  src/config/yaml_reader.cpp
+  src/config/app_config.cpp
+  src/sim/world.cpp
+  src/calib/hand_eye.cpp
+  src/play/arm_link.cpp
+  src/play/camera_source.cpp
+  src/play/eyes.cpp
+  src/play/opponent.cpp
+  src/play/hand_eye_flow.cpp
+  src/play/show.cpp
+  src/play/game.cpp
+  src/commands/play.cpp
+  src/commands/calibrate_hand_eye.cpp
 )
 target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(chessarm_app PUBLIC chessarm::planner opencv_core opencv_imgproc opencv_imgcodecs)
-target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine chessarm::vision chessarm::arm
-  chessarm::arm_generated nlohmann_json::nlohmann_json)
+target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine
+  chessarm::arm chessarm::arm_generated chessarm::vision chessarm::planner
+  nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(chessarm_app PRIVATE CHESSARM_VERSION="${PROJECT_VERSION}"
-  CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CHESSARM_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/chessarm")
 chessarm_target_flags(chessarm_app)
 
 add_executable(chessarm src/main.cpp)

@@ -8,6 +8,7 @@ chessarm_add_module(planner
     src/transit.cpp
     src/world.cpp
     src/planner.cpp
+    src/recovery.cpp
     src/verify.cpp
   PUBLIC_DEPS chessarm::arm chessarm::board
   PRIVATE_DEPS chessarm_ompl fcl

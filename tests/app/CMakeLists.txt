@@ -1,5 +1,7 @@
 chessarm_add_test(app SOURCES
   record_test.cpp
+  arm_link_test.cpp
   board_cli_test.cpp
+  arm_model_cli_test.cpp
   render_cli_test.cpp
   DEPS chessarm_app)

@@ -121,6 +121,7 @@ int run_calibrate_camera(const Args& args) {
 // The verbs of `chessarm calibrate`, in help order.
 const Verb kVerbs[] = {
     {"camera", "intrinsics + distortion from chessboard images", run_calibrate_camera},
+    {"hand-eye", "camera pose in the robot base (eye-to-hand) and the board pose", run_calibrate_hand_eye},
 };
 
 }  // namespace

@@ -1,0 +1,81 @@
+// chessarm play: a game against the arm (simulated by default).
+#include <iostream>
+
+#include "cli/args.hpp"
+#include "commands/commands.hpp"
+#include "config/app_config.hpp"
+#include "play/game.hpp"
+
+namespace chessarm::app {
+
+int run_play(const Args& args) {
+  cli::ArgParser p("chessarm play",
+                   "Play chess against the AR4. Simulated arm, camera and person by default; "
+                   "--serial / --camera switch to real hardware.\nExit codes: 0 game over, 1 a "
+                   "part failed (record saved, --resume continues), 2 bad input, 5 ply limit.");
+  p.option("config", "FILE", "YAML configuration (keys of assets/config/default.yaml)")
+      .option("serial", "PATH", "the AR4 Teensy's serial device (default: simulated arm)")
+      .option("gripper-serial", "PATH", "the gripper Nano's serial device")
+      .option("protocol", "NAME", "firmware protocol ros-2.1 | annin-6")
+      .option("camera", "INDEX|URL", "real camera (default: simulated camera)")
+      .option("engine", "PATH|NAME", "UCI engine for the arm")
+      .option("elo", "N", "the arm's playing strength (UCI_Elo / Skill Level)")
+      .option("movetime", "MS", "engine time per move")
+      .option("nodes", "N", "engine node budget per move (deterministic games)")
+      .option("color", "white|black", "the person's colour")
+      .option("opponent", "engine|script|stdin", "who moves the simulated person's pieces")
+      .option("script", "FILE", "moves file for --opponent script")
+      .option("fen", "FEN", "start from this position instead of the initial one")
+      .option("game-dir", "DIR", "where the game record is written")
+      .option("speed", "X", "simulation: simulated seconds per wall second")
+      .option("seed", "N", "simulation seed")
+      .option("max-plies", "N", "stop after this many plies")
+      .option("show", "DIR", "write per-ply images (camera view, arm path, joint plot)")
+      .repeated("inject", "KIND@PLY", "inject a fault (tests, soak): engine-crash, engine-hang, "
+                                     "garble, drop, disconnect, estop, cover-tag, knock, hand")
+      .positional("GAME_DIR", "with --resume: the game folder", false)
+      .flag("resume", "continue the game in --game-dir (or GAME_DIR) after a crash")
+      .flag("confirm", "ask the person to confirm each move read by the camera")
+      .flag("calibrate", "run the arm's limit-switch calibration at start-up")
+      .flag("quiet", "no board diagram after every ply")
+      .flag("json", "one JSON line per ply");
+  p.parse(args);
+
+  PlayOptions o;
+  o.config = p.has("config") ? AppConfig::load(*p.get("config")) : AppConfig::defaults();
+  AppConfig& c = o.config;
+  if (auto v = p.get("serial")) c.arm.serial = *v;
+  if (auto v = p.get("gripper-serial")) c.arm.gripper_serial = *v;
+  if (auto v = p.get("protocol")) c.arm.protocol = *v;
+  if (auto v = p.get("camera")) c.camera.source = *v;
+  if (auto v = p.get("engine")) c.engine.path = *v;
+  if (auto v = p.get_int("elo")) c.engine.elo = static_cast<int>(*v);
+  if (auto v = p.get_int("movetime")) c.engine.movetime_ms = static_cast<int>(*v);
+  if (auto v = p.get_int("nodes")) c.engine.nodes = *v;
+  if (auto v = p.get("color")) c.game.person_color = *v;
+  if (auto v = p.get("opponent")) c.game.opponent = *v;
+  if (auto v = p.get("script")) {
+    c.game.script = *v;
+    if (!p.has("opponent")) c.game.opponent = "script";
+  }
+  if (auto v = p.get("game-dir")) c.game.game_dir = *v;
+  if (auto v = p.get("GAME_DIR")) c.game.game_dir = *v;
+  if (auto v = p.get_double("speed")) c.arm.speed = *v;
+  if (auto v = p.get_int("seed")) c.sim.seed = static_cast<unsigned>(*v);
+  if (auto v = p.get_int("max-plies")) c.game.max_plies = static_cast<int>(*v);
+  if (p.has("confirm")) c.game.confirm = true;
+  if (p.has("calibrate")) c.arm.calibrate = true;
+  c.validate();
+  o.resume = p.has("resume");
+  o.start_fen = p.get_or("fen", "");
+  o.show_dir = p.get_or("show", "");
+  o.quiet = p.has("quiet");
+  o.json = p.has("json");
+  for (const std::string& f : p.get_all("inject")) o.faults.push_back(parse_injected_fault(f));
+  if (o.resume && !o.start_fen.empty()) {
+    throw cli::UsageError("chessarm play: --fen and --resume exclude each other");
+  }
+  return play(o, std::cout, std::cerr, std::cin);
+}
+
+}  // namespace chessarm::app

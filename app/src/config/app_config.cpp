@@ -1,0 +1,201 @@
+#include "config/app_config.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "config/yaml_reader.hpp"
+
+#ifndef CHESSARM_SOURCE_DIR
+#define CHESSARM_SOURCE_DIR "."
+#endif
+#ifndef CHESSARM_DATA_DIR
+#define CHESSARM_DATA_DIR "/usr/local/share/chessarm"
+#endif
+
+namespace chessarm::app {
+namespace {
+
+using config::Section;
+
+void read_pieces(Section& s, board::BoardGeometry& g) {
+  const char* names[6] = {"pawn", "knight", "bishop", "rook", "queen", "king"};
+  for (int t = 0; t < 6; ++t) {
+    s.section(names[t], [&](Section& p) {
+      board::PieceDimensions& d = g.pieces[static_cast<std::size_t>(t)];
+      p.get("height_m", d.height_m);
+      p.get("grasp_height_m", d.grasp_height_m);
+      p.get("base_diameter_m", d.base_diameter_m);
+      p.get("grasp_diameter_m", d.grasp_diameter_m);
+    });
+  }
+}
+
+void read_board(Section& s, board::BoardGeometry& g) {
+  const double square0 = g.square_size_m, border0 = g.border_width_m;
+  double tag_size = g.tags.empty() ? 0.025 : g.tags.front().size_m;
+  s.get("square_size_m", g.square_size_m);
+  s.get("border_width_m", g.border_width_m);
+  s.get("thickness_m", g.thickness_m);
+  s.get("tag_size_m", tag_size);
+  s.get("tag_family", g.tag_family);
+  s.section("pieces", [&](Section& p) { read_pieces(p, g); });
+  const bool resized = g.square_size_m != square0 || g.border_width_m != border0 ||
+                       (!g.tags.empty() && tag_size != g.tags.front().size_m);
+  if (resized) {
+    g.tags = board::BoardGeometry::default_tags(g.square_size_m, g.border_width_m, tag_size);
+    g.tray_slots_B = board::BoardGeometry::default_tray_slots(g.square_size_m, g.border_width_m);
+    g.reserve_slots =
+        board::BoardGeometry::default_reserve_slots(g.square_size_m, g.border_width_m);
+  }
+}
+
+}  // namespace
+
+AppConfig AppConfig::defaults() {
+  AppConfig c;
+  return c;
+}
+
+AppConfig AppConfig::load(const std::string& path) {
+  AppConfig c = defaults();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::invalid_argument("config file " + path + ": cannot be read");
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("config file " + path + ": not valid YAML (line " +
+                                std::to_string(e.mark.line + 1) + ", column " +
+                                std::to_string(e.mark.column + 1) + ": " + e.msg + ")");
+  }
+  Section top(root, "", path);
+  top.section("game", [&](Section& s) {
+    s.get("person_color", c.game.person_color);
+    s.get("game_dir", c.game.game_dir);
+    s.get("max_plies", c.game.max_plies);
+    s.get("resign_cp", c.game.resign_cp);
+    s.get("resign_moves", c.game.resign_moves);
+    s.get("confirm", c.game.confirm);
+    s.get("opponent", c.game.opponent);
+    s.get("script", c.game.script);
+    s.get("opponent_skill", c.game.opponent_skill);
+    s.get("opponent_nodes", c.game.opponent_nodes);
+    s.get("think_frames", c.game.think_frames);
+  });
+  top.section("engine", [&](Section& s) {
+    s.get("path", c.engine.path);
+    s.get("elo", c.engine.elo);
+    s.get("movetime_ms", c.engine.movetime_ms);
+    double nodes = static_cast<double>(c.engine.nodes);
+    s.get("nodes", nodes);
+    c.engine.nodes = static_cast<long long>(nodes);
+    s.get("options", c.engine.options);
+  });
+  top.section("arm", [&](Section& s) {
+    s.get("serial", c.arm.serial);
+    s.get("gripper_serial", c.arm.gripper_serial);
+    s.get("protocol", c.arm.protocol);
+    s.get("model", c.arm.model);
+    s.get("baud", c.arm.baud);
+    s.get("speed", c.arm.speed);
+    s.get("calibrate", c.arm.calibrate);
+  });
+  top.section("camera", [&](Section& s) {
+    s.get("source", c.camera.source);
+    s.get("calibration", c.camera.calibration);
+    s.get("hand_eye", c.camera.hand_eye);
+  });
+  top.section("sim", [&](Section& s) {
+    int seed = static_cast<int>(c.sim.seed);
+    s.get("seed", seed);
+    if (seed < 0) s.error("seed", std::to_string(seed), "must be >= 0");
+    c.sim.seed = static_cast<unsigned>(seed);
+    s.get("noise_sigma", c.sim.noise_sigma);
+    s.get("light_intensity", c.sim.light_intensity);
+    s.get("light_dir_B", c.sim.light_dir_B);
+    s.get("placement_noise_m", c.sim.placement_noise_m);
+    s.get("camera_eye_B", c.sim.camera_eye_B);
+    s.get("camera_target_B", c.sim.camera_target_B);
+  });
+  top.section("board", [&](Section& s) { read_board(s, c.planner.board); });
+  top.section("planner", [&](Section& s) {
+    double x_centre = 0.40, y_offset = 0.03;
+    bool moved = false;
+    s.section("board_pose", [&](Section& b) {
+      b.get("x_centre_m", x_centre);
+      b.get("y_offset_m", y_offset);
+      moved = true;
+    });
+    if (moved) {
+      c.planner.X_RB = planner::board_pose(x_centre, y_offset,
+                                           c.planner.table_z_m + c.planner.board.thickness_m,
+                                           c.planner.board.outer_size_m());
+    }
+    s.get("transit_margin_m", c.planner.transit_margin_m);
+    s.get("finger_clearance_m", c.planner.finger_clearance_m);
+    s.get("blend_radius_rad", c.planner.blend_radius_rad);
+    s.get("home_height_m", c.planner.home_height_m);
+  });
+  top.finish();
+  c.validate();
+  return c;
+}
+
+void AppConfig::validate() const {
+  if (game.person_color != "white" && game.person_color != "black") {
+    throw std::invalid_argument("game.person_color = '" + game.person_color +
+                                "': must be white or black");
+  }
+  if (game.opponent != "engine" && game.opponent != "script" && game.opponent != "stdin") {
+    throw std::invalid_argument("game.opponent = '" + game.opponent +
+                                "': must be engine, script or stdin");
+  }
+  if (game.opponent == "script" && game.script.empty()) {
+    throw std::invalid_argument("game.script = '': opponent 'script' needs a moves file");
+  }
+  if (game.max_plies < 1) {
+    throw std::invalid_argument("game.max_plies = " + std::to_string(game.max_plies) +
+                                ": must be >= 1");
+  }
+  if (game.opponent_skill < 0 || game.opponent_skill > 20) {
+    throw std::invalid_argument("game.opponent_skill = " + std::to_string(game.opponent_skill) +
+                                ": must be in [0, 20]");
+  }
+  if (engine.movetime_ms < 1) {
+    throw std::invalid_argument("engine.movetime_ms = " + std::to_string(engine.movetime_ms) +
+                                ": must be >= 1");
+  }
+  if (!(arm.speed > 0.0) || arm.speed > 1000.0) {
+    throw std::invalid_argument("arm.speed = " + std::to_string(arm.speed) +
+                                ": must be in (0, 1000]");
+  }
+  if (sim.light_dir_B.size() != 3) {
+    throw std::invalid_argument("sim.light_dir_B: must have 3 numbers (x, y, z in B)");
+  }
+  if (!sim.camera_eye_B.empty() && sim.camera_eye_B.size() != 3) {
+    throw std::invalid_argument("sim.camera_eye_B: must have 3 numbers (x, y, z in B) [m]");
+  }
+  if (!sim.camera_target_B.empty() && sim.camera_target_B.size() != 3) {
+    throw std::invalid_argument("sim.camera_target_B: must have 3 numbers (x, y, z in B) [m]");
+  }
+  planner.validate();
+}
+
+std::string resolve_data_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
+  for (const fs::path& base : {fs::path(CHESSARM_SOURCE_DIR), fs::path(CHESSARM_DATA_DIR)}) {
+    fs::path p = base / path;
+    if (fs::exists(p)) return p.string();
+    // Installed data drops the leading "assets/".
+    fs::path rel(path);
+    if (!rel.empty() && *rel.begin() == "assets") {
+      fs::path rest;
+      for (auto it = std::next(rel.begin()); it != rel.end(); ++it) rest /= *it;
+      if (fs::exists(base / rest)) return (base / rest).string();
+    }
+  }
+  return path;
+}
+
+}  // namespace chessarm::app

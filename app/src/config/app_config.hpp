@@ -1,0 +1,91 @@
+#pragma once
+/// The typed configuration tree of `chessarm play` (DESIGN.md "Config"): one struct per
+/// concern, each with its defaults; read from YAML here in `app` only. Unknown keys are
+/// errors naming the key and the file. `assets/config/default.yaml` lists every key.
+
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "chessarm/board/geometry.hpp"
+#include "chessarm/planner/planner.hpp"
+
+namespace chessarm::app {
+
+struct GameSettings {
+  std::string person_color = "white";  ///< "white" or "black"
+  std::string game_dir = "games/latest";
+  int max_plies = 400;                  ///< safety stop of a runaway game
+  /// The arm's engine resigns when its score stays below -resign_cp for resign_moves of its
+  /// moves; 0 = never resign.
+  int resign_cp = 0;
+  int resign_moves = 3;
+  bool confirm = false;                 ///< ask the person to confirm each read move
+  /// Who plays the person's side in simulation: "engine", "script", "stdin".
+  std::string opponent = "engine";
+  std::string script;                   ///< moves file for opponent "script"
+  int opponent_skill = 0;               ///< Stockfish Skill Level (0..20) of the simulated person
+  int opponent_nodes = 2000;            ///< node limit per move of the simulated person
+  /// Frames the simulated person "thinks" (no hand in view) before reaching for a piece.
+  int think_frames = 2;
+};
+
+struct EngineSettings {
+  std::string path = "stockfish";
+  int elo = 0;            ///< 0 = full strength, else UCI_Elo / Skill Level mapping
+  int movetime_ms = 200;  ///< per move, unless nodes > 0
+  long long nodes = 0;    ///< > 0: fixed node budget and ucinewgame per move (deterministic)
+  std::map<std::string, std::string> options;  ///< extra UCI options (Hash, Threads, ...)
+};
+
+struct ArmSettings {
+  std::string serial;          ///< "" = simulated arm (firmware emulator on a pty)
+  std::string gripper_serial;  ///< Nano device; "" = the emulator's (sim) or none (hardware)
+  std::string protocol = "ros-2.1";
+  std::string model = "mk3";
+  int baud = 0;
+  double speed = 5.0;          ///< simulation: simulated seconds per wall second
+  bool calibrate = false;      ///< run the limit-switch calibration at start-up
+};
+
+struct CameraSettings {
+  std::string source;  ///< "" = simulated camera; an index ("0") or URL = real camera
+  std::string calibration = "assets/cameras/sim_1280x720.yaml";
+  /// X_RC (camera in robot base) from `chessarm calibrate hand-eye`; "" = <game_dir>/../
+  /// hand_eye.yaml. In simulation a missing file is produced by a simulated calibration.
+  std::string hand_eye;
+};
+
+struct SimSettings {
+  unsigned seed = 1;
+  double noise_sigma = 2.0;        ///< sensor noise [grey levels]
+  double light_intensity = 1.0;
+  std::vector<double> light_dir_B = {-0.3, -0.4, 1.0};
+  double placement_noise_m = 0.002;  ///< how carelessly the simulated person places pieces
+  /// True camera pose: eye and target in B [m]; empty = vision::default_camera_pose().
+  std::vector<double> camera_eye_B;
+  std::vector<double> camera_target_B;
+};
+
+struct AppConfig {
+  GameSettings game;
+  EngineSettings engine;
+  ArmSettings arm;
+  CameraSettings camera;
+  SimSettings sim;
+  planner::PlannerConfig planner = planner::default_planner_config();
+
+  /// Reads `path` over the defaults. @throws std::invalid_argument naming key and file.
+  static AppConfig load(const std::string& path);
+  /// Defaults only (no file).
+  static AppConfig defaults();
+  /// Cross-field checks (also validates the planner config and board geometry).
+  void validate() const;
+};
+
+/// Resolves a path from the config: absolute stays, relative is tried against the current
+/// folder, then the source tree's folder, then the installed data folder.
+std::string resolve_data_path(const std::string& path);
+
+}  // namespace chessarm::app

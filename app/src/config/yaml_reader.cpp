@@ -1,0 +1,116 @@
+#include "config/yaml_reader.hpp"
+
+#include <algorithm>
+
+namespace chessarm::app::config {
+
+Section::Section(YAML::Node node, std::string path, std::string file)
+    : node_(std::move(node)), path_(std::move(path)), file_(std::move(file)) {
+  if (node_ && !node_.IsNull() && !node_.IsMap()) {
+    throw std::invalid_argument((path_.empty() ? std::string("top level") : path_) + " in " +
+                                file_ + ": must be a mapping of key: value");
+  }
+}
+
+YAML::Node Section::find(const std::string& key) {
+  seen_.push_back(key);
+  if (!node_ || node_.IsNull()) return YAML::Node();
+  return node_[key];
+}
+
+void Section::error(const std::string& key, const std::string& value,
+                    const std::string& rule) const {
+  const std::string name = path_.empty() ? key : path_ + "." + key;
+  throw std::invalid_argument(name + " = " + value + " in " + file_ + ": " + rule);
+}
+
+namespace {
+std::string text_of(const YAML::Node& n) {
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+}  // namespace
+
+void Section::get(const std::string& key, double& out) {
+  YAML::Node n = find(key);
+  if (!n) return;
+  try {
+    out = n.as<double>();
+  } catch (const YAML::Exception&) {
+    error(key, text_of(n), "must be a number");
+  }
+}
+
+void Section::get(const std::string& key, int& out) {
+  YAML::Node n = find(key);
+  if (!n) return;
+  try {
+    out = n.as<int>();
+  } catch (const YAML::Exception&) {
+    error(key, text_of(n), "must be an integer");
+  }
+}
+
+void Section::get(const std::string& key, bool& out) {
+  YAML::Node n = find(key);
+  if (!n) return;
+  try {
+    out = n.as<bool>();
+  } catch (const YAML::Exception&) {
+    error(key, text_of(n), "must be true or false");
+  }
+}
+
+void Section::get(const std::string& key, std::string& out) {
+  YAML::Node n = find(key);
+  if (!n) return;
+  if (!n.IsScalar()) error(key, text_of(n), "must be a text value");
+  out = n.Scalar();
+}
+
+void Section::get(const std::string& key, std::vector<double>& out) {
+  YAML::Node n = find(key);
+  if (!n) return;
+  if (!n.IsSequence()) error(key, text_of(n), "must be a list of numbers");
+  out.clear();
+  for (const auto& item : n) {
+    try {
+      out.push_back(item.as<double>());
+    } catch (const YAML::Exception&) {
+      error(key, text_of(n), "must be a list of numbers");
+    }
+  }
+}
+
+void Section::get(const std::string& key, std::map<std::string, std::string>& out) {
+  YAML::Node n = find(key);
+  if (!n) return;
+  if (!n.IsMap()) error(key, text_of(n), "must be a mapping of name: value");
+  for (const auto& kv : n) {
+    if (!kv.second.IsScalar()) error(key, text_of(n), "values must be plain text or numbers");
+    out[kv.first.as<std::string>()] = kv.second.Scalar();
+  }
+}
+
+void Section::section(const std::string& key, const std::function<void(Section&)>& fn) {
+  YAML::Node n = find(key);
+  if (!n) return;
+  Section child(n, path_.empty() ? key : path_ + "." + key, file_);
+  fn(child);
+  child.finish();
+}
+
+void Section::finish() const {
+  if (!node_ || node_.IsNull()) return;
+  for (const auto& kv : node_) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find(seen_.begin(), seen_.end(), key) == seen_.end()) {
+      const std::string name = path_.empty() ? key : path_ + "." + key;
+      throw std::invalid_argument("unknown key '" + name + "' in " + file_);
+    }
+  }
+}
+
+}  // namespace chessarm::app::config

@@ -1,0 +1,164 @@
+#include "play/arm_link.hpp"
+
+#include <algorithm>
+#include <thread>
+
+namespace chessarm::app {
+
+using arm::driver::DriverError;
+using arm::driver::DriverErrorCode;
+
+ArmLink::~ArmLink() {
+  if (driver_) driver_->disconnect();
+}
+
+Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& config,
+                                                              const arm::RobotModel& model,
+                                                              sim::World* world,
+                                                              std::ostream& log) {
+  namespace drv = arm::driver;
+  std::unique_ptr<ArmLink> link(new ArmLink());
+  link->world_ = world;
+  link->limits_ = model.limits();
+  const drv::Protocol protocol = drv::parse_protocol(config.arm.protocol);
+  const drv::Ar4Model ar4 = drv::parse_ar4_model(config.arm.model);
+  std::string device = config.arm.serial;
+  std::string gripper_device = config.arm.gripper_serial;
+  drv::ConnectOptions co;
+  co.model = ar4;
+  co.baud = config.arm.baud;
+  co.limits = model.limits();
+  if (device.empty()) {
+    link->speed_ = config.arm.speed;
+    drv::EmulatorOptions eo;
+    eo.protocol = protocol;
+    eo.model = ar4;
+    eo.time_scale = config.arm.speed;
+    eo.with_gripper = true;
+    link->emulator_ = std::make_unique<drv::FirmwareEmulator>(eo);
+    device = link->emulator_->device_path();
+    gripper_device = link->emulator_->gripper_device_path();
+    co.time_scale = config.arm.speed;
+    link->description_ = std::string("simulated AR4 ") + drv::to_string(ar4) + " (" +
+                         drv::to_string(protocol) + " firmware emulator on " + device + ")";
+  } else {
+    link->description_ = std::string("AR4 ") + drv::to_string(ar4) + " on " + device + " (" +
+                         drv::to_string(protocol) + " firmware)";
+  }
+  link->driver_ = drv::make_arm_driver(protocol);
+  if (auto s = link->driver_->connect(device, co); !s) {
+    return fail(s.error().code, "arm on " + device + ": " + s.error().message);
+  }
+  log << "arm: " << link->description_ << ", firmware " << link->driver_->firmware().version
+      << " " << link->driver_->firmware().model << "\n";
+  if (!gripper_device.empty()) {
+    auto g = std::make_unique<drv::GripperDriver>();
+    if (auto s = g->connect(gripper_device); !s) {
+      return fail(s.error().code, "gripper on " + gripper_device + ": " + s.error().message);
+    }
+    link->driver_->attach_gripper(std::move(g));
+    link->gripper_device_ = gripper_device;
+  } else {
+    log << "arm: no gripper device given (arm.gripper_serial): gripper commands will fail\n";
+  }
+  if (link->emulator_) link->events_seen_ = link->emulator_->gripper_events().size();
+  return link;
+}
+
+Expected<Eigen::VectorXd, DriverError> ArmLink::q() {
+  auto s = driver_->read_state();
+  if (!s) return Unexpected(s.error());
+  return s->q;
+}
+
+Expected<arm::driver::StreamReport, DriverError> ArmLink::stream(
+    const arm::JointTrajectory& trajectory) {
+  arm::driver::StreamOptions so;
+  // Set-points at 100 Hz of trajectory time (the firmware's 30 deg/s^2 ramps lag a coarser
+  // stream by more than the tracking tolerance); a fast simulation multiplies the wall rate.
+  so.rate_hz = 100.0;
+  if (emulator_ && speed_ > 3.0) {
+    // A faster-than-real-time simulation multiplies every scheduling hiccup of this host by
+    // the time scale (a 10 ms stall at speed 10 is 100 ms of firmware running on the last
+    // command), so the tracking tolerance grows with it. Real hardware keeps the default.
+    so.tracking_tolerance_rad *= speed_ / 3.0;
+  }
+  return driver_->stream(trajectory, limits_, so);
+}
+
+void ArmLink::sync_world(sim::GripperOutcome* outcome) {
+  if (!emulator_ || !world_) return;
+  const auto events = emulator_->gripper_events();
+  for (; events_seen_ < events.size(); ++events_seen_) {
+    const auto& e = events[events_seen_];
+    sim::GripperOutcome o = world_->gripper(e.closed, e.q);
+    if (outcome) *outcome = o;
+  }
+}
+
+Status<DriverError> ArmLink::gripper(double width_m, bool grasp, sim::GripperOutcome* outcome) {
+  (void)grasp;
+  auto* g = driver_->gripper_link();
+  if (!g) return fail(DriverErrorCode::kNoGripper, "no gripper attached");
+  const double w = std::clamp(width_m, 0.0, g->options().max_width_m);
+  if (auto s = driver_->gripper(arm::driver::GripperCommand::width(w)); !s) return s;
+  // The servo needs time to travel (about 0.2 s for the jaw stroke, scaled in simulation).
+  std::this_thread::sleep_for(std::chrono::milliseconds(
+      static_cast<int>(200.0 / std::max(1.0, emulator_ ? speed_ : 1.0))));
+  sync_world(outcome);
+  return {};
+}
+
+Status<DriverError> ArmLink::recover(const DriverError& error, std::ostream& log) {
+  if (emulator_) {
+    if (error.code == DriverErrorCode::kDisconnected) {
+      log << "  (simulated person plugs the USB cable back in)\n";
+      emulator_->replug();
+    }
+    if (error.code == DriverErrorCode::kEstop || emulator_->estop_latched()) {
+      log << "  (simulated person releases the E-stop button)\n";
+      emulator_->release_estop();
+    }
+  }
+  Status<DriverError> last = fail(error.code, error.message);
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    if (!driver_->connected() || error.code == DriverErrorCode::kDisconnected ||
+        error.code == DriverErrorCode::kTimeout || error.code == DriverErrorCode::kGarbled) {
+      if (emulator_) {
+        driver_->disconnect();
+        arm::driver::ConnectOptions co;
+        co.model = emulator_->options().model;
+        co.time_scale = speed_;
+        co.limits = limits_;
+        last = driver_->connect(emulator_->device_path(), co);
+      } else {
+        last = driver_->reconnect();
+      }
+      if (!last) {
+        log << "  reconnect attempt " << attempt << " failed: " << last.error().message << "\n";
+        std::this_thread::sleep_for(std::chrono::milliseconds(200 * attempt));
+        continue;
+      }
+      log << "  arm link re-established (" << driver_->firmware().version << ")\n";
+    }
+    if (error.code == DriverErrorCode::kEstop ||
+        (emulator_ && emulator_->estop_latched())) {
+      last = driver_->reset_estop();
+      if (!last) {
+        log << "  E-stop reset refused: " << last.error().message << "\n";
+        std::this_thread::sleep_for(std::chrono::milliseconds(200 * attempt));
+        continue;
+      }
+      log << "  E-stop reset\n";
+    }
+    auto state = driver_->read_state();
+    if (!state) {
+      last = fail(state.error().code, state.error().message);
+      continue;
+    }
+    return {};
+  }
+  return last;
+}
+
+}  // namespace chessarm::app

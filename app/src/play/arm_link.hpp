@@ -1,0 +1,61 @@
+#pragma once
+/// The play loop's arm: the real driver connected to the AR4 (arm.serial) or to the firmware
+/// emulator on a pty (simulation), the gripper Nano, and -- in simulation -- the coupling of
+/// the emulator's gripper events to the simulated world (a close grasps what is really at the
+/// tool). Every motion handed to stream() must already be limit- and collision-checked by the
+/// planner; the driver checks the limits once more before its first byte.
+
+#include <Eigen/Core>
+#include <memory>
+#include <ostream>
+#include <string>
+
+#include "chessarm/arm/driver/arm_driver.hpp"
+#include "chessarm/arm/driver/firmware_emulator.hpp"
+#include "chessarm/arm/robot_model.hpp"
+#include "config/app_config.hpp"
+#include "sim/world.hpp"
+
+namespace chessarm::app {
+
+class ArmLink {
+ public:
+  /// Connects (and in simulation starts the emulator with `initial_q`). `world` may be null
+  /// on hardware. Errors name the device and what did not answer.
+  static Expected<std::unique_ptr<ArmLink>, arm::driver::DriverError> open(
+      const AppConfig& config, const arm::RobotModel& model, sim::World* world,
+      std::ostream& log);
+  ~ArmLink();
+
+  bool simulated() const { return emulator_ != nullptr; }
+  arm::driver::ArmDriver& driver() { return *driver_; }
+  arm::driver::FirmwareEmulator* emulator() { return emulator_.get(); }
+  std::string describe() const { return description_; }
+
+  Expected<Eigen::VectorXd, arm::driver::DriverError> q();
+  /// Streams a checked trajectory; returns the report or the driver's error (arm stopped).
+  Expected<arm::driver::StreamReport, arm::driver::DriverError> stream(
+      const arm::JointTrajectory& trajectory);
+  /// Moves the jaws to `width_m`; in simulation the world reacts (grasp or release).
+  Status<arm::driver::DriverError> gripper(double width_m, bool grasp,
+                                           sim::GripperOutcome* outcome = nullptr);
+  /// After a failed exchange: replug (simulation) / reconnect, release the E-stop when the
+  /// button is up, re-handshake. `log` gets one line per action.
+  Status<arm::driver::DriverError> recover(const arm::driver::DriverError& error,
+                                           std::ostream& log);
+
+ private:
+  ArmLink() = default;
+  void sync_world(sim::GripperOutcome* outcome);
+
+  std::unique_ptr<arm::driver::FirmwareEmulator> emulator_;
+  std::unique_ptr<arm::driver::ArmDriver> driver_;
+  arm::JointLimits limits_;
+  sim::World* world_ = nullptr;
+  std::size_t events_seen_ = 0;
+  double speed_ = 1.0;
+  std::string description_;
+  std::string gripper_device_;
+};
+
+}  // namespace chessarm::app

@@ -1,0 +1,53 @@
+#include "play/camera_source.hpp"
+
+#include <charconv>
+
+namespace chessarm::app {
+
+SimCamera::SimCamera(const sim::World& world, vision::CameraModel camera,
+                     Eigen::Isometry3d X_CB_true, vision::RenderOptions options)
+    : world_(world), camera_(std::move(camera)), X_CB_(X_CB_true), options_(options) {}
+
+Expected<cv::Mat, FrameError> SimCamera::grab() {
+  vision::RenderOptions o = options_;
+  o.seed = options_.seed * 1000003u + frame_++;
+  return renderer_.render(world_.scene(), camera_, X_CB_, o);
+}
+
+Expected<std::unique_ptr<DeviceCamera>, FrameError> DeviceCamera::open(const std::string& spec,
+                                                                       cv::Size expected_size) {
+  std::unique_ptr<DeviceCamera> cam(new DeviceCamera());
+  cam->spec_ = spec;
+  cam->size_ = expected_size;
+  int index = 0;
+  auto [ptr, ec] = std::from_chars(spec.data(), spec.data() + spec.size(), index);
+  const bool is_index = ec == std::errc() && ptr == spec.data() + spec.size();
+  const bool opened = is_index ? cam->capture_.open(index) : cam->capture_.open(spec);
+  if (!opened || !cam->capture_.isOpened()) {
+    return fail(FrameErrorCode::kOpenFailed,
+                "cannot open camera '" + spec + "' (" +
+                    (is_index ? "no video device with that index" : "URL or file not readable") +
+                    ")");
+  }
+  if (expected_size.width > 0) {
+    cam->capture_.set(cv::CAP_PROP_FRAME_WIDTH, expected_size.width);
+    cam->capture_.set(cv::CAP_PROP_FRAME_HEIGHT, expected_size.height);
+  }
+  return cam;
+}
+
+Expected<cv::Mat, FrameError> DeviceCamera::grab() {
+  cv::Mat frame;
+  if (!capture_.read(frame) || frame.empty()) {
+    return fail(FrameErrorCode::kNoFrame, "camera " + spec_ + " delivered no frame");
+  }
+  if (size_.width > 0 && frame.size() != size_) {
+    return fail(FrameErrorCode::kWrongSize,
+                "camera " + spec_ + " delivers " + std::to_string(frame.cols) + "x" +
+                    std::to_string(frame.rows) + " frames but its calibration is for " +
+                    std::to_string(size_.width) + "x" + std::to_string(size_.height));
+  }
+  return frame;
+}
+
+}  // namespace chessarm::app

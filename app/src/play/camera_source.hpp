@@ -1,0 +1,67 @@
+#pragma once
+/// Where the play loop's frames come from: the simulated camera (renders the simulated
+/// world) or a real camera (OpenCV VideoCapture by index or URL).
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+
+#include "chessarm/common/expected.hpp"
+#include "chessarm/vision/camera_model.hpp"
+#include "chessarm/vision/renderer.hpp"
+#include "sim/world.hpp"
+
+namespace chessarm::app {
+
+enum class FrameErrorCode {
+  kOpenFailed,  ///< the camera could not be opened
+  kNoFrame,     ///< the camera delivered no frame (unplugged, stream ended)
+  kWrongSize,   ///< the frame does not match the calibrated image size
+};
+using FrameError = Error<FrameErrorCode>;
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// The next frame (BGR, CV_8UC3).
+  virtual Expected<cv::Mat, FrameError> grab() = 0;
+  /// "simulated camera" or "camera 0".
+  virtual std::string describe() const = 0;
+};
+
+/// Renders the simulated world through `camera` from the TRUE camera pose, with per-frame
+/// sensor noise (seed advanced every frame so consecutive frames differ like a real sensor's).
+class SimCamera : public FrameSource {
+ public:
+  SimCamera(const sim::World& world, vision::CameraModel camera, Eigen::Isometry3d X_CB_true,
+            vision::RenderOptions options);
+  Expected<cv::Mat, FrameError> grab() override;
+  std::string describe() const override { return "simulated camera"; }
+
+ private:
+  const sim::World& world_;
+  vision::CameraModel camera_;
+  Eigen::Isometry3d X_CB_;
+  vision::RenderOptions options_;
+  vision::Renderer renderer_;
+  std::uint64_t frame_ = 0;
+};
+
+/// A real camera: `spec` is a device index ("0") or a URL/path OpenCV can open.
+class DeviceCamera : public FrameSource {
+ public:
+  static Expected<std::unique_ptr<DeviceCamera>, FrameError> open(const std::string& spec,
+                                                                   cv::Size expected_size);
+  Expected<cv::Mat, FrameError> grab() override;
+  std::string describe() const override { return "camera " + spec_; }
+
+ private:
+  DeviceCamera() = default;
+  cv::VideoCapture capture_;
+  std::string spec_;
+  cv::Size size_;
+};
+
+}  // namespace chessarm::app

@@ -1,0 +1,886 @@
+// The play loop (DESIGN.md "The play loop"): start-up checks, then person / arm turns until
+// the game ends, with the record written after every ply.
+#include "play/game.hpp"
+
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "calib/hand_eye.hpp"
+#include "chessarm/arm/kinematics.hpp"
+#include "chessarm/board/notation.hpp"
+#include "chessarm/board/pgn.hpp"
+#include "chessarm/engine/engine.hpp"
+#include "chessarm/planner/planner.hpp"
+#include "chessarm/planner/recovery.hpp"
+#include "chessarm/vision/move_inference.hpp"
+#include "chessarm/vision/renderer.hpp"
+#include "game/record.hpp"
+#include "play/arm_link.hpp"
+#include "play/camera_source.hpp"
+#include "play/eyes.hpp"
+#include "play/hand_eye_flow.hpp"
+#include "play/opponent.hpp"
+#include "play/show.hpp"
+
+namespace chessarm::app {
+namespace {
+
+namespace fs = std::filesystem;
+using board::Color;
+using board::Move;
+using board::Piece;
+using board::Position;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+const char* kFaultKinds[] = {"engine-crash", "engine-hang", "garble",    "drop", "disconnect",
+                             "estop",        "cover-tag",   "knock",     "hand"};
+
+/// Failure that ends the session (the record stays resumable).
+struct Abort {
+  int code;
+  std::string message;
+};
+
+std::string color_name(Color c) { return c == Color::kWhite ? "white" : "black"; }
+
+std::string diagram(const Position& p) {
+  std::ostringstream o;
+  for (int r = 7; r >= 0; --r) {
+    o << "  " << r + 1 << " ";
+    for (int f = 0; f < 8; ++f) {
+      auto pc = p.piece_on(board::Square::at(f, r));
+      o << (pc ? pc->to_char() : '.') << (f < 7 ? " " : "");
+    }
+    o << "\n";
+  }
+  o << "    a b c d e f g h\n";
+  return o.str();
+}
+
+std::string occupancy_diff(const vision::SquareObservations& want,
+                           const vision::SquareObservations& seen) {
+  std::string out;
+  for (int s = 0; s < 64; ++s) {
+    const board::Square sq(s);
+    if (want[sq].state != seen[sq].state) {
+      if (!out.empty()) out += ", ";
+      out += sq.to_string() + " expected " + vision::to_char(want[sq].state) + " seen " +
+             vision::to_char(seen[sq].state);
+    }
+  }
+  return out;
+}
+
+class Session {
+ public:
+  Session(const PlayOptions& options, std::ostream& out, std::ostream& err, std::istream& in)
+      : opt_(options), cfg_(options.config), out_(out), err_(err), in_(in) {}
+
+  int run() {
+    try {
+      start();
+      return loop();
+    } catch (const Abort& a) {
+      err_ << "error: " << a.message << "\n";
+      if (record_) err_ << "the game so far is saved in " << record_->dir().string()
+                        << " (chessarm play --resume " << record_->dir().string() << ")\n";
+      return a.code;
+    }
+  }
+
+ private:
+  // ---------------------------------------------------------------- start-up
+  void start() {
+    sim_ = cfg_.arm.serial.empty();
+    const bool sim_camera = cfg_.camera.source.empty();
+    pcfg_ = cfg_.planner;
+
+    // The game record: new or resumed.
+    const fs::path dir = cfg_.game.game_dir;
+    if (opt_.resume) {
+      auto r = GameRecord::open(dir);
+      if (!r) throw Abort{kPlayFailed, "cannot resume: " + r.error().message};
+      record_ = std::move(*r);
+      if (!record_->result().empty()) {
+        throw Abort{kPlayFailed, "the game in " + dir.string() + " is already over (" +
+                                     record_->result() + ")"};
+      }
+      restore_game();
+    } else {
+      Position start = Position::start();
+      if (!opt_.start_fen.empty()) {
+        auto p = Position::from_fen(opt_.start_fen);
+        if (!p) throw Abort{kPlayBadInput, "--fen: " + p.error().message};
+        start = *p;
+      }
+      game_ = board::Game(start);
+      GameSetup setup;
+      setup.start_fen = start.to_fen();
+      setup.person_color = cfg_.game.person_color;
+      setup.settings = {{"engine", cfg_.engine.path},
+                        {"elo", cfg_.engine.elo},
+                        {"simulated_arm", sim_},
+                        {"simulated_camera", sim_camera},
+                        {"seed", cfg_.sim.seed}};
+      auto r = GameRecord::create(dir, setup);
+      if (!r) throw Abort{kPlayBadInput, r.error().message};
+      record_ = std::move(*r);
+      if (auto s = record_->write_pgn(pgn_text("*")); !s) throw Abort{kPlayFailed, s.error().message};
+    }
+    person_ = record_->setup().person_color == "white" ? Color::kWhite : Color::kBlack;
+    pcfg_.tray_occupancy.assign(pcfg_.board.tray_slots_B.size(), std::nullopt);
+    pcfg_.reserve_available.assign(pcfg_.board.reserve_slots.size(), true);
+    restore_tray();
+
+    // The simulated world (true X_RB and camera pose), before anything looks at it.
+    auto cam = vision::CameraModel::load(resolve_data_path(cfg_.camera.calibration));
+    if (!cam) throw Abort{kPlayBadInput, "camera calibration: " + cam.error().message};
+    camera_model_ = *cam;
+    if (sim_ || sim_camera) {
+      world_ = std::make_unique<sim::World>(pcfg_.board, cfg_.planner.X_RB, pcfg_.model, cfg_.sim.seed);
+      world_->reset(game_.position());
+      for (std::size_t i = 0; i < pcfg_.tray_occupancy.size(); ++i) {
+        if (pcfg_.tray_occupancy[i]) {
+          world_->place(*pcfg_.tray_occupancy[i], pcfg_.board.tray_slots_B[i].x,
+                        pcfg_.board.tray_slots_B[i].y);
+        }
+      }
+      for (std::size_t i = 0; i < pcfg_.reserve_available.size(); ++i) {
+        if (!pcfg_.reserve_available[i]) {
+          world_->remove_near(pcfg_.board.reserve_slots[i].p_B.x,
+                              pcfg_.board.reserve_slots[i].p_B.y, 0.01);
+        }
+      }
+    }
+
+    // Arm.
+    auto link = ArmLink::open(cfg_, pcfg_.model, world_.get(), out_);
+    if (!link) throw Abort{kPlayFailed, link.error().message};
+    arm_ = std::move(*link);
+    if (cfg_.arm.calibrate) {
+      out_ << "arm: calibrating (limit switches)...\n";
+      if (auto s = arm_->driver().calibrate(); !s) {
+        throw Abort{kPlayFailed, "arm calibration failed: " + s.error().message};
+      }
+    } else if (!sim_) {
+      out_ << "arm: assuming the encoders are referenced (use --calibrate after a power cycle)\n";
+    }
+
+    // Engine.
+    engine::EngineConfig ec;
+    ec.engine = cfg_.engine.path;
+    for (const auto& [k, v] : cfg_.engine.options) ec.options.emplace_back(k, v);
+    if (cfg_.engine.elo > 0) ec.strength = engine::Strength::elo(cfg_.engine.elo);
+    if (auto s = engine_.start(ec); !s) throw Abort{kPlayFailed, "engine: " + s.error().message};
+    out_ << "engine: " << engine_.id().name << " (" << engine_.id().path << ")"
+         << (cfg_.engine.elo > 0 ? ", Elo " + std::to_string(cfg_.engine.elo) : ", full strength")
+         << "\n";
+    (void)engine_.new_game();
+
+    // The person's side in simulation.
+    if (sim_ || sim_camera) {
+      if (cfg_.game.opponent == "engine") {
+        auto o = EngineOpponent::start(cfg_.engine.path, cfg_.game.opponent_skill,
+                                       cfg_.game.opponent_nodes);
+        if (!o) throw Abort{kPlayFailed, o.error().message};
+        opponent_ = std::move(*o);
+      } else if (cfg_.game.opponent == "script") {
+        auto o = ScriptOpponent::load(cfg_.game.script);
+        if (!o) throw Abort{kPlayBadInput, o.error().message};
+        opponent_ = std::move(*o);
+      } else {
+        opponent_ = std::make_unique<StdinOpponent>(in_, out_);
+      }
+      out_ << "person (simulated): " << opponent_->describe() << ", plays "
+           << color_name(person_) << "\n";
+    }
+
+    // Camera.
+    if (sim_camera) {
+      Eigen::Isometry3d X_CB = vision::default_camera_pose(pcfg_.board);
+      if (!cfg_.sim.camera_eye_B.empty()) {
+        const auto& e = cfg_.sim.camera_eye_B;
+        Eigen::Vector3d target(pcfg_.board.outer_size_m() / 2, pcfg_.board.outer_size_m() / 2, 0);
+        if (!cfg_.sim.camera_target_B.empty()) {
+          target = {cfg_.sim.camera_target_B[0], cfg_.sim.camera_target_B[1],
+                    cfg_.sim.camera_target_B[2]};
+        }
+        X_CB = vision::look_at(Eigen::Vector3d(e[0], e[1], e[2]), target);
+      }
+      X_RC_true_ = cfg_.planner.X_RB * X_CB.inverse();
+      render_.noise_sigma = cfg_.sim.noise_sigma;
+      render_.light_intensity = cfg_.sim.light_intensity;
+      render_.light_dir_B = {cfg_.sim.light_dir_B[0], cfg_.sim.light_dir_B[1],
+                             cfg_.sim.light_dir_B[2]};
+      render_.seed = cfg_.sim.seed;
+      camera_ = std::make_unique<SimCamera>(*world_, camera_model_, X_CB, render_);
+    } else {
+      auto c = DeviceCamera::open(cfg_.camera.source, camera_model_.size());
+      if (!c) throw Abort{kPlayFailed, c.error().message};
+      camera_ = std::move(*c);
+    }
+    eyes_ = std::make_unique<Eyes>(*camera_, camera_model_, pcfg_.board);
+    out_ << "camera: " << camera_->describe() << ", " << camera_model_.width_px << "x"
+         << camera_model_.height_px << "\n";
+
+    // Hand-eye calibration X_RC.
+    std::string he_path = cfg_.camera.hand_eye;
+    if (he_path.empty()) he_path = (fs::path(cfg_.game.game_dir).parent_path() / "hand_eye.yaml").string();
+    auto he = load_hand_eye(he_path);
+    if (he) {
+      X_RC_ = he->X_RC;
+      out_ << "hand-eye: " << he_path << " (" << he->method << ", residual "
+           << he->residual_translation_m * 1e3 << " mm)\n";
+    } else if (sim_ && sim_camera) {
+      out_ << "hand-eye: no calibration at " << he_path
+           << "; calibrating the simulated camera first\n";
+      auto q0 = arm_->q();
+      if (!q0) throw Abort{kPlayFailed, "arm: " + q0.error().message};
+      HandEyeFlowOptions ho;
+      ho.out_path = he_path;
+      auto r = run_hand_eye_flow(*arm_, *world_, pcfg_, camera_model_, X_RC_true_, render_,
+                                 game_.position(), ho, out_);
+      if (!r) throw Abort{kPlayFailed, "hand-eye calibration: " + r.error().message};
+      X_RC_ = r->X_RC;
+    } else {
+      throw Abort{kPlayFailed, "hand-eye calibration missing: " + he.error().message};
+    }
+
+    // Board pose: X_RB = X_RC X_CB, the planner works with this estimate.
+    auto view = eyes_->wait_stable(40);
+    if (!view) throw Abort{kPlayFailed, "board: " + view.error().message};
+    const vision::BoardPose& bp = view->pose;
+    pcfg_.X_RB = X_RC_ * bp.X_CB;
+    out_ << "board: found with " << bp.tags_used.size() << " of " << pcfg_.board.tags.size()
+         << " tags, reprojection " << bp.rms_error_px << " px";
+    if (sim_) {
+      const auto [dt, dr] = pose_difference(pcfg_.X_RB, cfg_.planner.X_RB);
+      out_ << "; X_RB error vs the simulated truth " << dt * 1e3 << " mm, " << dr * 180 / M_PI
+           << " deg";
+    }
+    out_ << "\n";
+    if (bp.tags_used.size() < 2) {
+      throw Abort{kPlayFailed, "board: only " + std::to_string(bp.tags_used.size()) +
+                                   " tag visible, need 2 (see docs/vision_perception.md)"};
+    }
+
+    // The board must show the position we think it shows.
+    await_position(game_.position(), *view, opt_.resume ? "resumed game" : "start position");
+
+    // Arm to its rest pose, clear of the camera's view.
+    auto qh = planner::home_configuration(pcfg_);
+    if (!qh) throw Abort{kPlayFailed, "rest pose: " + qh.error().message};
+    q_home_ = *qh;
+    move_joints_checked(q_home_, "to the rest pose");
+    out_ << "\n" << diagram(game_.position());
+  }
+
+  void restore_game() {
+    auto start = Position::from_fen(record_->setup().start_fen);
+    if (!start) throw Abort{kPlayFailed, "record: start FEN: " + start.error().message};
+    game_ = board::Game(*start);
+    for (const JournalEntry& e : record_->entries()) {
+      auto m = board::parse_uci(game_.position(), e.uci);
+      if (!m) {
+        throw Abort{kPlayFailed, "record: ply " + std::to_string(e.ply) + " " + e.uci + ": " +
+                                     m.error().message};
+      }
+      (void)game_.play(*m);
+      if (game_.position().to_fen() != e.fen_after) {
+        throw Abort{kPlayFailed, "record: ply " + std::to_string(e.ply) +
+                                     " does not lead to the recorded FEN"};
+      }
+    }
+    out_ << "resuming " << record_->dir().string() << " after " << record_->entries().size()
+         << " plies\n";
+  }
+
+  void restore_tray() {
+    for (const JournalEntry& e : record_->entries()) {
+      const auto& d = e.diagnostics;
+      if (d.contains("tray")) {
+        for (const auto& t : d["tray"]) {
+          const int slot = t.at("slot").get<int>();
+          auto pc = Piece::from_char(t.at("piece").get<std::string>().at(0));
+          if (slot >= 0 && static_cast<std::size_t>(slot) < pcfg_.tray_occupancy.size() && pc) {
+            pcfg_.tray_occupancy[static_cast<std::size_t>(slot)] = *pc;
+          }
+        }
+      }
+      if (d.contains("reserve_slot")) {
+        const int slot = d["reserve_slot"].get<int>();
+        if (slot >= 0 && static_cast<std::size_t>(slot) < pcfg_.reserve_available.size()) {
+          pcfg_.reserve_available[static_cast<std::size_t>(slot)] = false;
+        }
+      }
+    }
+  }
+
+  // ---------------------------------------------------------------- seeing
+  /// Runs the simulation's scripted world events, one per frame.
+  void world_tick() {
+    if (!script_.empty()) {
+      auto f = std::move(script_.front());
+      script_.pop_front();
+      f();
+    }
+  }
+
+  Sighting look_stable(int frames, const std::string& what) {
+    auto s = eyes_->wait_stable(frames, [&](int) { world_tick(); });
+    if (!s) throw Abort{kPlayFailed, what + ": " + s.error().message};
+    return std::move(*s);
+  }
+
+  /// Waits until the camera shows `position`; says what differs. In simulation the person
+  /// fixes the board after being asked.
+  void await_position(const Position& position, Sighting view, const std::string& what) {
+    const auto want = vision::SquareObservations::from_position(position);
+    for (int attempt = 0;; ++attempt) {
+      if (view.squares.to_string() == want.to_string()) {
+        eyes_->learn(view, position);
+        reference_ = view.squares;
+        last_view_ = view;
+        return;
+      }
+      const std::string diff = occupancy_diff(want, view.squares);
+      out_ << "board: does not show the " << what << " (" << diff << "); please fix it\n";
+      diagnostics_["board_fixes"].push_back(diff);
+      if (attempt >= 3) throw Abort{kPlayFailed, "the board still does not show the " + what};
+      if (world_) {
+        const Position fixed = position;
+        script_.push_back([this, fixed] { world_->set_occluder(world_->hand_over(board::Square(27))); });
+        script_.push_back([this, fixed] { world_->fix_board(fixed); });
+        script_.push_back([this] { world_->set_occluder(std::nullopt); });
+      }
+      view = look_stable(sim_camera() ? 40 : 100000, "waiting for the board to be fixed");
+    }
+  }
+
+  bool sim_camera() const { return cfg_.camera.source.empty(); }
+
+  // ---------------------------------------------------------------- arm motions
+  void move_joints_checked(const Eigen::VectorXd& goal, const std::string& what) {
+    auto q = arm_->q();
+    if (!q) throw Abort{kPlayFailed, "arm: " + q.error().message};
+    auto traj = planner::plan_joint_motion(pcfg_, game_.position(), *q, goal);
+    if (!traj) throw Abort{kPlayFailed, "arm motion " + what + ": " + traj.error().message};
+    if (traj->points.size() < 2) return;
+    auto r = arm_->stream(*traj);
+    if (!r) throw Abort{kPlayFailed, "arm motion " + what + ": " + r.error().message};
+  }
+
+  /// Executes a checked plan; on a link fault stops, recovers the link and continues the
+  /// interrupted step from where the arm stopped (planner::resume_plan).
+  void execute(const planner::MovePlan& plan, const Eigen::VectorXd& q_start,
+               const Position& position, nlohmann::json& diag, double& stream_s) {
+    planner::MovePlan current = plan;
+    std::vector<int> orig_index(plan.steps.size());
+    for (std::size_t i = 0; i < orig_index.size(); ++i) orig_index[i] = static_cast<int>(i);
+    std::size_t done = 0;  // original steps completed
+    int recoveries = 0;
+    for (std::size_t k = 0; k < current.steps.size();) {
+      const planner::PlanStep& step = current.steps[k];
+      Status<arm::driver::DriverError> st;
+      if (step.kind == planner::PlanStep::Kind::kMotion) {
+        const auto t0 = Clock::now();
+        auto r = arm_->stream(step.trajectory);
+        stream_s += seconds_since(t0);
+        if (!r) st = fail(r.error().code, r.error().message);
+      } else {
+        sim::GripperOutcome g;
+        st = arm_->gripper(step.gripper_width_m, step.grasp, &g);
+        if (st && world_ && !g.note.empty()) diag["gripper_notes"].push_back(g.note);
+      }
+      if (st) {
+        if (orig_index[k] >= 0) done = static_cast<std::size_t>(orig_index[k]) + 1;
+        ++k;
+        continue;
+      }
+      const auto t_fault = Clock::now();
+      out_ << "arm: " << step.description << " failed: " << st.error().message << "\n";
+      (void)arm_->driver().stop();
+      if (++recoveries > 3) throw Abort{kPlayFailed, "arm: giving up after 3 recoveries"};
+      if (auto r = arm_->recover(st.error(), out_); !r) {
+        throw Abort{kPlayFailed, "arm link lost: " + r.error().message};
+      }
+      auto q_now = arm_->q();
+      if (!q_now) throw Abort{kPlayFailed, "arm: " + q_now.error().message};
+      auto resumed = planner::resume_plan(pcfg_, position, plan, q_start, done, *q_now);
+      if (!resumed) throw Abort{kPlayFailed, "cannot continue the move: " + resumed.error().message};
+      std::vector<int> idx;
+      if (resumed->steps.size() > plan.steps.size() - done) idx.push_back(-1);
+      for (std::size_t i = done; i < plan.steps.size(); ++i) idx.push_back(static_cast<int>(i));
+      current = std::move(*resumed);
+      orig_index = std::move(idx);
+      k = 0;
+      const double recovery_s = seconds_since(t_fault);
+      diag["recoveries"].push_back({{"error", arm::driver::to_string(st.error().code)},
+                                    {"message", st.error().message},
+                                    {"recovery_s", recovery_s}});
+      out_ << "arm: recovered in " << recovery_s << " s, continuing the move\n";
+    }
+  }
+
+  // ---------------------------------------------------------------- turns
+  int loop() {
+    for (;;) {
+      const board::Outcome oc = game_.outcome();
+      if (oc.result != board::GameResult::kOngoing) {
+        return finish(std::string(board::to_string(oc.result)),
+                      std::string(board::to_string(oc.termination)) +
+                          (oc.claimable ? " (claimed)" : ""));
+      }
+      if (static_cast<int>(game_.moves().size()) >= cfg_.game.max_plies) {
+        out_ << "stopping: game.max_plies = " << cfg_.game.max_plies << " reached\n";
+        return kPlayPlyLimit;
+      }
+      const int ply = static_cast<int>(game_.moves().size()) + 1;
+      diagnostics_ = nlohmann::json::object();
+      timings_ = nlohmann::json::object();
+      std::optional<std::string> ended;
+      if (game_.position().side_to_move() == person_) {
+        ended = person_turn(ply);
+      } else {
+        ended = arm_turn(ply);
+      }
+      if (ended) return finish(resign_result_, *ended);
+    }
+  }
+
+  bool fault_at(const std::string& kind, int ply) const {
+    for (const InjectedFault& f : opt_.faults) {
+      if (f.kind == kind && f.ply == ply) return true;
+    }
+    return false;
+  }
+
+  std::optional<std::string> person_turn(int ply) {
+    const auto t0 = Clock::now();
+    const Position before = game_.position();
+    std::optional<PersonAction> truth;
+    if (opponent_) {
+      auto a = opponent_->decide(game_);
+      if (!a) throw Abort{kPlayFailed, "simulated person: " + a.error().message};
+      truth = *a;
+      if (truth->kind == PersonAction::Kind::kResign) {
+        resign_result_ = person_ == Color::kWhite ? "0-1" : "1-0";
+        return "the person resigned";
+      }
+      if (truth->kind == PersonAction::Kind::kOfferDraw) {
+        auto eval = engine_.best_move(game_, engine::Limits{.movetime_ms = 100});
+        const bool accept = eval && eval->score && eval->score->kind == engine::Score::Kind::kCentipawns &&
+                            eval->score->value <= 20;
+        if (accept) {
+          resign_result_ = "1/2-1/2";
+          return "draw agreed";
+        }
+        out_ << "the arm declines the draw offer\n";
+        auto a2 = opponent_->decide(game_);
+        if (!a2 || a2->kind != PersonAction::Kind::kMove) {
+          throw Abort{kPlayFailed, "simulated person has no move after the declined draw"};
+        }
+        truth = *a2;
+      }
+      // The person's hand: think, reach for the piece, move it, withdraw.
+      const Move m = truth->move;
+      for (int i = 0; i < cfg_.game.think_frames; ++i) script_.push_back([] {});
+      script_.push_back([this, m] { world_->set_occluder(world_->hand_over(m.from)); });
+      script_.push_back([this, m, before] {
+        world_->person_move(before, m, cfg_.sim.placement_noise_m);
+        world_->set_occluder(world_->hand_over(m.to));
+      });
+      const bool linger = fault_at("hand", ply);
+      for (int i = 0; i < (linger ? 8 : 0); ++i) {
+        script_.push_back([this, m] { world_->set_occluder(world_->hand_over(m.to)); });
+      }
+      script_.push_back([this] { world_->set_occluder(std::nullopt); });
+      if (linger) diagnostics_["fault"] = "hand";
+    } else {
+      out_ << "your move (" << color_name(person_) << "): waiting for the board...\n";
+    }
+    if (fault_at("cover-tag", ply) && world_) {
+      // A hand rests on the border over tag 0 for the whole turn: the pose uses the others.
+      diagnostics_["fault"] = "cover-tag";
+      covered_tag_ = true;
+    }
+
+    // Watch until a stable view differs from the reference, then infer.
+    int failures = 0;
+    const int budget = sim_camera() ? 60 : 1000000;
+    for (int waited = 0;;) {
+      auto view = eyes_->wait_stable(budget, [&](int) {
+        world_tick();
+        if (covered_tag_ && world_ && !world_->hand_in_view()) {
+          const auto& tag = pcfg_.board.tags.front();
+          vision::Occluder o;
+          o.p_B_palm = Eigen::Vector3d(tag.p_BM.x, tag.p_BM.y - 0.03, 0.02);
+          world_->set_occluder(o);
+        }
+      });
+      if (!view) throw Abort{kPlayFailed, "watching the person's move: " + view.error().message};
+      ++waited;
+      if (view->squares.to_string() == reference_.to_string()) {
+        if (sim_camera() && script_.empty() && waited > 4) {
+          throw Abort{kPlayFailed, "the simulated person moved but the camera sees no change"};
+        }
+        continue;
+      }
+      vision::InferenceOptions io;
+      auto inferred = vision::infer_move(before, reference_, view->squares, io);
+      if (!inferred && inferred.error().code == vision::InferenceErrorCode::kPromotionPiece) {
+        io.promotion = ask_promotion(truth);
+        inferred = vision::infer_move(before, reference_, view->squares, io);
+      }
+      if (!inferred) {
+        out_ << "I cannot read your move: " << inferred.error().message << "\n";
+        if (++failures >= 3 && sim_camera()) {
+          throw Abort{kPlayFailed, "the camera could not read the simulated person's move 3 times: " +
+                                       inferred.error().message};
+        }
+        continue;
+      }
+      Move m = inferred->move;
+      if (cfg_.game.confirm) m = confirm(before, m, truth);
+      if (truth && !(truth->move == m)) {
+        // Only the simulation can know: vision accepted a wrong move. Never continue on it.
+        throw Abort{kPlayFailed, "vision read " + board::to_uci(m) + " but the simulated person played " +
+                                     board::to_uci(truth->move)};
+      }
+      diagnostics_["vision"] = {{"cost", inferred->cost},
+                                {"margin", std::isfinite(inferred->margin) ? inferred->margin : 99.0},
+                                {"tags_used", view->pose.tags_used.size()},
+                                {"pose_reused", view->pose_reused},
+                                {"rms_px", view->pose.rms_error_px},
+                                {"frames", eyes_->frames()}};
+      if (covered_tag_ && world_) {
+        world_->set_occluder(std::nullopt);
+        covered_tag_ = false;
+      }
+      const std::string san = board::to_san(before, m);
+      (void)game_.play(m);
+      eyes_->learn(*view, game_.position());
+      reference_ = view->squares;
+      last_view_ = *view;
+      timings_["vision_s"] = seconds_since(t0);
+      if (!opt_.show_dir.empty()) show_person_ply(opt_.show_dir, ply, *view, camera_model_, pcfg_.board);
+      record_ply(ply, m, san, "person");
+      return std::nullopt;
+    }
+  }
+
+  board::PieceType ask_promotion(const std::optional<PersonAction>& truth) {
+    if (truth && truth->move.promotion) {
+      out_ << "promotion: the simulated person answers "
+           << Piece{person_, *truth->move.promotion}.to_char() << "\n";
+      return *truth->move.promotion;
+    }
+    out_ << "promotion: which piece did you take? [q/r/b/n] (default q): " << std::flush;
+    std::string line;
+    if (!std::getline(in_, line) || line.empty()) return board::PieceType::kQueen;
+    switch (line[0]) {
+      case 'r': return board::PieceType::kRook;
+      case 'b': return board::PieceType::kBishop;
+      case 'n': return board::PieceType::kKnight;
+      default: return board::PieceType::kQueen;
+    }
+  }
+
+  Move confirm(const Position& before, Move m, const std::optional<PersonAction>& truth) {
+    out_ << "I read " << board::to_san(before, m) << ". Correct? [Y/n] " << std::flush;
+    if (truth) {
+      const bool yes = truth->move == m;
+      out_ << (yes ? "y" : "n") << " (simulated person)\n";
+      return yes ? m : truth->move;
+    }
+    std::string line;
+    if (!std::getline(in_, line) || line.empty() || line[0] == 'y' || line[0] == 'Y') return m;
+    for (;;) {
+      out_ << "type your move: " << std::flush;
+      if (!std::getline(in_, line)) return m;
+      auto a = parse_person_token(before, line);
+      if (a && a->kind == PersonAction::Kind::kMove) return a->move;
+      out_ << "  " << (a ? "not a move" : a.error().message) << "\n";
+    }
+  }
+
+  Expected<engine::SearchResult, engine::EngineError> search() {
+    engine::Limits limits;
+    if (cfg_.engine.nodes > 0) {
+      limits.nodes = cfg_.engine.nodes;
+      (void)engine_.new_game();  // fresh hash: the same position gives the same move on resume
+    } else {
+      limits.movetime_ms = cfg_.engine.movetime_ms;
+    }
+    return engine_.best_move(game_, limits);
+  }
+
+  std::optional<std::string> arm_turn(int ply) {
+    const Position before = game_.position();
+    auto t0 = Clock::now();
+    if (fault_at("engine-crash", ply) && engine_.pid() > 0) {
+      ::kill(engine_.pid(), SIGKILL);
+      diagnostics_["fault"] = "engine-crash";
+    }
+    if (fault_at("engine-hang", ply) && engine_.pid() > 0) {
+      ::kill(engine_.pid(), SIGSTOP);  // it stops answering: the watchdog must catch it
+      diagnostics_["fault"] = "engine-hang";
+    }
+    auto found = search();
+    for (int attempt = 1; !found && attempt <= 2; ++attempt) {
+      const auto code = found.error().code;
+      const bool restartable = code == engine::EngineErrorCode::kCrashed ||
+                               code == engine::EngineErrorCode::kTimeout ||
+                               code == engine::EngineErrorCode::kNotRunning ||
+                               code == engine::EngineErrorCode::kNoMove ||
+                               code == engine::EngineErrorCode::kIllegalMove;
+      out_ << "engine: " << found.error().message << "\n";
+      if (!restartable) break;
+      const auto tr = Clock::now();
+      if (auto s = engine_.restart(); !s) {
+        throw Abort{kPlayFailed, "engine restart failed: " + s.error().message};
+      }
+      out_ << "engine: restarted with its options in " << seconds_since(tr) << " s\n";
+      diagnostics_["engine_restarts"] = attempt;
+      found = search();
+    }
+    if (!found) throw Abort{kPlayFailed, "engine: " + found.error().message};
+    const engine::SearchResult r = *found;
+    timings_["think_s"] = seconds_since(t0);
+
+    // Resignation by score.
+    if (cfg_.game.resign_cp > 0 && r.score && r.score->kind == engine::Score::Kind::kCentipawns) {
+      low_scores_ = r.score->value < -cfg_.game.resign_cp ? low_scores_ + 1 : 0;
+      if (low_scores_ >= cfg_.game.resign_moves) {
+        resign_result_ = person_ == Color::kWhite ? "1-0" : "0-1";
+        return "the arm resigned (score " + std::to_string(r.score->value) + " cp)";
+      }
+    }
+
+    // Plan and check.
+    t0 = Clock::now();
+    auto q = arm_->q();
+    if (!q) throw Abort{kPlayFailed, "arm: " + q.error().message};
+    auto plan = planner::plan_move(pcfg_, before, r.move, *q);
+    if (!plan) {
+      throw Abort{kPlayFailed, "cannot play " + r.san + ": " + plan.error().message +
+                                   " (no motion was sent; the arm is at rest)"};
+    }
+    if (auto v = planner::verify(pcfg_, before, r.move, *plan, *q); !v) {
+      throw Abort{kPlayFailed, "the plan for " + r.san + " failed its re-check: " + v.error().message};
+    }
+    timings_["plan_s"] = seconds_since(t0);
+    timings_["arm_s"] = plan->total_arm_time_s;
+    diagnostics_["plan"] = {{"steps", plan->steps.size()},
+                            {"min_clearance_m", plan->min_clearance_m},
+                            {"closest", plan->min_clearance_pair}};
+    out_ << "arm plays " << r.san << " (" << r.uci << "): " << plan->steps.size() << " steps, "
+         << plan->total_arm_time_s << " s of arm time, min clearance "
+         << plan->min_clearance_m * 1e3 << " mm\n";
+
+    // Serial faults strike in the middle of this move's motions.
+    if (arm_->emulator()) {
+      using FK = arm::driver::Fault::Kind;
+      const std::pair<const char*, FK> kinds[] = {{"garble", FK::kGarble},
+                                                 {"drop", FK::kDropReply},
+                                                 {"disconnect", FK::kDisconnect},
+                                                 {"estop", FK::kEstop}};
+      for (const auto& [name, kind] : kinds) {
+        if (!fault_at(name, ply)) continue;
+        arm::driver::Fault f;
+        f.kind = kind;
+        f.after_command = arm_->emulator()->received_lines() + 60;
+        arm_->emulator()->inject(f);
+        diagnostics_["fault"] = name;
+      }
+    }
+
+    // Stream.
+    const auto t_exec = Clock::now();
+    double stream_s = 0;
+    execute(*plan, *q, before, diagnostics_, stream_s);
+    timings_["stream_wall_s"] = stream_s;
+    timings_["execute_wall_s"] = seconds_since(t_exec);
+    if (!plan->person_request.empty()) {
+      out_ << "please: " << plan->person_request << "\n";
+      if (world_) {
+        const Move m = r.move;
+        const Piece promoted{game_.position().side_to_move(), *r.move.promotion};
+        script_.push_back([this, m, promoted] {
+          const board::Point3 c = pcfg_.board.p_BS(m.to);
+          world_->place(promoted, c.x, c.y);
+        });
+      }
+    }
+    // Bookkeeping of the tray and the reserve.
+    nlohmann::json tray = nlohmann::json::array();
+    {
+      const board::MoveInfo info = before.classify(r.move);
+      std::vector<Piece> to_tray;
+      if (info.captured) to_tray.push_back(*info.captured);
+      if (info.promotion) to_tray.push_back(info.moved);
+      for (std::size_t i = 0; i < plan->tray_slots_used.size() && i < to_tray.size(); ++i) {
+        const int slot = plan->tray_slots_used[i];
+        pcfg_.tray_occupancy[static_cast<std::size_t>(slot)] = to_tray[i];
+        tray.push_back({{"slot", slot}, {"piece", std::string(1, to_tray[i].to_char())}});
+      }
+      if (plan->reserve_slot_used) {
+        pcfg_.reserve_available[static_cast<std::size_t>(*plan->reserve_slot_used)] = false;
+        diagnostics_["reserve_slot"] = *plan->reserve_slot_used;
+      }
+    }
+    diagnostics_["tray"] = tray;
+
+    const std::string san = r.san;
+    (void)game_.play(r.move);
+
+    // Look: the board must show the new position.
+    if (fault_at("knock", ply) && world_) {
+      world_->knock_over(r.move.to);
+      diagnostics_["fault"] = "knock";
+    }
+    t0 = Clock::now();
+    Sighting view = look_stable(sim_camera() ? 40 : 100000, "checking the arm's move");
+    await_position(game_.position(), view, "position after " + san);
+    timings_["vision_s"] = seconds_since(t0);
+    if (!opt_.show_dir.empty()) {
+      show_arm_ply(opt_.show_dir, ply, last_view_, camera_model_, pcfg_, *plan);
+    }
+    record_ply(ply, r.move, san, "arm");
+    return std::nullopt;
+  }
+
+  // ---------------------------------------------------------------- record
+  std::string pgn_text(const std::string& result) const {
+    board::PgnGame pg;
+    pg.set_tag("Event", "chessarm game");
+    pg.set_tag("Site", sim_ ? "chessarm simulation" : "chessarm AR4");
+    pg.set_tag("White", person_ == Color::kWhite ? "Person" : "chessarm");
+    pg.set_tag("Black", person_ == Color::kWhite ? "chessarm" : "Person");
+    pg.start = game_.start_position();
+    if (!(game_.start_position() == Position::start())) {
+      pg.set_tag("SetUp", "1");
+      pg.set_tag("FEN", game_.start_position().to_fen());
+    }
+    Position p = game_.start_position();
+    for (const Move& m : game_.moves()) {
+      board::PgnNode node{m, board::to_san(p, m), {}, {}, {}};
+      pg.mainline.nodes.push_back(node);
+      p = p.play(m);
+    }
+    pg.result = result;
+    pg.set_tag("Result", result);
+    return board::write_pgn(pg);
+  }
+
+  void record_ply(int ply, const Move& m, const std::string& san, const std::string& by) {
+    JournalEntry e;
+    e.ply = ply;
+    e.uci = board::to_uci(m);
+    e.san = san;
+    e.fen_after = game_.position().to_fen();
+    e.by = by;
+    e.timings = timings_;
+    e.diagnostics = diagnostics_;
+    if (auto s = record_->append(e, pgn_text("*")); !s) {
+      throw Abort{kPlayFailed, "cannot save the game record: " + s.error().message};
+    }
+    if (opt_.json) {
+      out_ << nlohmann::json{{"ply", ply}, {"by", by}, {"uci", e.uci}, {"san", san},
+                             {"fen", e.fen_after}, {"timings", timings_}}
+                  .dump()
+           << "\n";
+      return;
+    }
+    const int move_no = (ply + 1) / 2 + (game_.start_position().fullmove_number() - 1);
+    out_ << (by == "person" ? "person" : "arm   ") << " " << move_no
+         << (game_.position().side_to_move() == Color::kBlack ? ". " : "... ") << san << "\n";
+    if (!opt_.quiet) out_ << diagram(game_.position());
+  }
+
+  int finish(const std::string& result, const std::string& reason) {
+    out_ << "game over: " << result << " (" << reason << ") after " << game_.moves().size()
+         << " plies; record in " << record_->dir().string() << "\n";
+    if (auto s = record_->write_pgn(pgn_text(result)); !s) {
+      throw Abort{kPlayFailed, "cannot save the game record: " + s.error().message};
+    }
+    if (auto s = record_->finish(result, reason); !s) {
+      throw Abort{kPlayFailed, "cannot save the game record: " + s.error().message};
+    }
+    return kPlayFinished;
+  }
+
+  const PlayOptions& opt_;
+  AppConfig cfg_;
+  std::ostream& out_;
+  std::ostream& err_;
+  std::istream& in_;
+
+  bool sim_ = true;
+  planner::PlannerConfig pcfg_;
+  Eigen::VectorXd q_home_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<ArmLink> arm_;
+  engine::Engine engine_;
+  std::unique_ptr<Opponent> opponent_;
+  vision::CameraModel camera_model_;
+  vision::RenderOptions render_;
+  std::unique_ptr<FrameSource> camera_;
+  std::unique_ptr<Eyes> eyes_;
+  Eigen::Isometry3d X_RC_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_RC_true_ = Eigen::Isometry3d::Identity();
+  board::Game game_;
+  std::optional<GameRecord> record_;
+  Color person_ = Color::kWhite;
+  vision::SquareObservations reference_;
+  Sighting last_view_;
+  std::deque<std::function<void()>> script_;
+  nlohmann::json diagnostics_;
+  nlohmann::json timings_;
+  std::string resign_result_;
+  int low_scores_ = 0;
+  bool covered_tag_ = false;
+};
+
+}  // namespace
+
+InjectedFault parse_injected_fault(const std::string& text) {
+  const auto at = text.find('@');
+  std::string known;
+  for (const char* k : kFaultKinds) known += std::string(known.empty() ? "" : ", ") + k;
+  if (at == std::string::npos) {
+    throw std::invalid_argument("--inject '" + text + "': expected KIND@PLY (kinds: " + known + ")");
+  }
+  InjectedFault f;
+  f.kind = text.substr(0, at);
+  bool ok = false;
+  for (const char* k : kFaultKinds) ok = ok || f.kind == k;
+  if (!ok) throw std::invalid_argument("--inject '" + text + "': unknown kind (kinds: " + known + ")");
+  try {
+    std::size_t used = 0;
+    f.ply = std::stoi(text.substr(at + 1), &used);
+    if (used != text.size() - at - 1 || f.ply < 1) throw std::invalid_argument("ply");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--inject '" + text + "': PLY must be a number >= 1");
+  }
+  return f;
+}
+
+int play(const PlayOptions& options, std::ostream& out, std::ostream& err, std::istream& in) {
+  Session s(options, out, err, in);
+  return s.run();
+}
+
+}  // namespace chessarm::app

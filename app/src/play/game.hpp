@@ -1,0 +1,48 @@
+#pragma once
+/// `chessarm play`: a person plays the arm (DESIGN.md "The play loop").
+///
+/// Simulated by default: the arm is the firmware emulator on a pty driven by the real driver,
+/// the camera is the renderer drawing the simulated world, the person is simulated by an
+/// Opponent whose moves only change that world (the program has to see them). Real parts by
+/// configuration: arm.serial, camera.source, engine.path.
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "config/app_config.hpp"
+
+namespace chessarm::app {
+
+/// A fault for tests and the soak: `kind@ply`, ply 1-based (the ply being played when it
+/// strikes). Kinds: engine-crash, engine-hang, garble, drop, disconnect, estop, cover-tag,
+/// knock, hand.
+struct InjectedFault {
+  std::string kind;
+  int ply = 1;
+};
+/// Parses "garble@7". @throws std::invalid_argument naming the text and the known kinds.
+InjectedFault parse_injected_fault(const std::string& text);
+
+struct PlayOptions {
+  AppConfig config;
+  bool resume = false;
+  std::string start_fen;        ///< "" = the standard start position
+  std::string show_dir;         ///< "" = no per-ply images
+  std::vector<InjectedFault> faults;
+  bool quiet = false;           ///< no board diagram per ply
+  bool json = false;            ///< one JSON line per ply on stdout instead of text
+};
+
+/// Exit codes of play().
+enum PlayExit : int {
+  kPlayFinished = 0,   ///< the game reached a result
+  kPlayFailed = 1,     ///< a part failed and could not be recovered (record saved, resumable)
+  kPlayBadInput = 2,   ///< bad configuration or arguments
+  kPlayPlyLimit = 5,   ///< game.max_plies reached without a result (record saved)
+};
+
+/// Plays (or resumes) one game; writes the record into config.game.game_dir after every ply.
+int play(const PlayOptions& options, std::ostream& out, std::ostream& err, std::istream& in);
+
+}  // namespace chessarm::app

@@ -1,0 +1,60 @@
+#pragma once
+/// The hand-eye calibration procedure (eye-to-hand, see calib/hand_eye.hpp): the arm carries
+/// a calibration AprilTag through poses chosen for good conditioning (large rotations about
+/// different axes, spread positions, tag facing the camera), each reached by a checked joint
+/// motion; the camera measures the tag; X_RC is solved by every method and the best saved.
+///
+/// In simulation the camera image is the renderer's view of the world with the tag drawn at
+/// its true pose (ray-cast per pixel through the lens model), so the detector, PnP and the
+/// solvers run on images exactly as with a real camera, and the result can be compared with
+/// the simulated ground truth.
+
+#include <Eigen/Geometry>
+#include <ostream>
+#include <string>
+
+#include "calib/hand_eye.hpp"
+#include "chessarm/board/position.hpp"
+#include "chessarm/planner/planner.hpp"
+#include "chessarm/vision/camera_model.hpp"
+#include "chessarm/vision/renderer.hpp"
+#include "play/arm_link.hpp"
+#include "sim/world.hpp"
+
+namespace chessarm::app {
+
+struct HandEyeFlowOptions {
+  std::string out_path;        ///< where to save the result ("" = do not save)
+  int poses = 14;              ///< poses to measure
+  int tag_id = 100;            ///< calibration tag (not one of the board's)
+  double tag_size_m = 0.06;    ///< black-border side of the calibration tag
+  /// Tag on the tool: centre `tag_offset_m` beyond the TCP along z_G, printed face toward +z_G.
+  double tag_offset_m = 0.01;
+  unsigned seed = 7;
+};
+
+struct HandEyeFlowResult {
+  Eigen::Isometry3d X_RC = Eigen::Isometry3d::Identity();
+  std::vector<HandEyeSolution> solutions;  ///< every method, best first
+  int samples = 0;
+};
+
+/// Runs the procedure in simulation (`world` and the true camera pose X_RC_true are needed to
+/// draw the images). Leaves the arm at the last pose.
+Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
+    ArmLink& arm, sim::World& world, const planner::PlannerConfig& config,
+    const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC_true,
+    const vision::RenderOptions& render, const board::Position& position,
+    const HandEyeFlowOptions& options, std::ostream& log);
+
+/// Draws an AprilTag of `family`/`id`, side `size_m`, at pose X_CT into `image` (ray cast
+/// through the camera model, 2x2 supersampling, white plate one cell around the quiet zone).
+void draw_tag(cv::Mat& image, const vision::CameraModel& camera, const Eigen::Isometry3d& X_CT,
+              const std::string& family, int id, double size_m);
+
+/// Measures a single tag's pose X_CT from an image (detection + IPPE + LM refinement).
+std::optional<Eigen::Isometry3d> measure_tag(const cv::Mat& image,
+                                             const vision::CameraModel& camera, int id,
+                                             double size_m);
+
+}  // namespace chessarm::app

@@ -1,0 +1,236 @@
+#include "sim/world.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "chessarm/arm/kinematics.hpp"
+
+namespace chessarm::app::sim {
+namespace {
+
+using board::Piece;
+using board::PieceType;
+using board::Square;
+
+std::string fmt_xy(const Eigen::Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
+  return buf;
+}
+
+}  // namespace
+
+World::World(board::BoardGeometry geometry, Eigen::Isometry3d X_RB_true, arm::RobotModel model,
+             std::uint64_t seed)
+    : geometry_(std::move(geometry)), X_RB_(X_RB_true), model_(std::move(model)), rng_(seed) {}
+
+void World::reset(const board::Position& position) {
+  pieces_.clear();
+  held_.reset();
+  occluder_.reset();
+  person_side_slots_used_ = 0;
+  for (int i = 0; i < 64; ++i) {
+    const Square s(i);
+    if (auto p = position.piece_on(s)) {
+      const board::Point3 c = geometry_.p_BS(s);
+      const double yaw = p->color == board::Color::kWhite ? 0.0 : std::numbers::pi;
+      pieces_.push_back({*p, c.x, c.y, true, yaw});
+    }
+  }
+  for (const board::ReserveSlot& slot : geometry_.reserve_slots) {
+    pieces_.push_back({slot.piece, slot.p_B.x, slot.p_B.y, true, 0.0});
+  }
+}
+
+int World::find_piece_near(double x, double y, double radius) const {
+  int best = -1;
+  double best_d = radius;
+  for (std::size_t i = 0; i < pieces_.size(); ++i) {
+    const double d = std::hypot(pieces_[i].x_m - x, pieces_[i].y_m - y);
+    if (d <= best_d) {
+      best_d = d;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+GripperOutcome World::gripper(bool closed, const Eigen::VectorXd& q) {
+  GripperOutcome out;
+  out.closed = closed;
+  const Eigen::Isometry3d X_RG = arm::fk_tool(model_, q);
+  out.p_BG = X_RB_.inverse() * X_RG.translation();
+  const double x = out.p_BG.x(), y = out.p_BG.y(), z = out.p_BG.z();
+  if (closed) {
+    if (held_) {
+      out.note = "closed while already holding a piece";
+      return out;
+    }
+    // The fingers close around a piece whose axis is within the finger clearance of the tool
+    // axis and whose body spans the tool height.
+    const int i = find_piece_near(x, y, 0.006);
+    if (i < 0) {
+      out.note = "closed on nothing at " + fmt_xy(out.p_BG);
+      return out;
+    }
+    const vision::PhysicalPiece& p = pieces_[static_cast<std::size_t>(i)];
+    const board::PieceDimensions& dim = geometry_.piece(p.piece.type);
+    if (!p.upright || z < 0.0 || z > dim.height_m) {
+      out.note = "closed beside the piece at " + fmt_xy(out.p_BG) +
+                 (p.upright ? " (tool height outside the piece)" : " (piece lies on its side)");
+      return out;
+    }
+    held_ = p;
+    out.piece = p.piece;
+    pieces_.erase(pieces_.begin() + i);
+    return out;
+  }
+  if (!held_) return out;  // opening an empty gripper
+  vision::PhysicalPiece p = *held_;
+  held_.reset();
+  out.piece = p.piece;
+  const board::PieceDimensions& dim = geometry_.piece(p.piece.type);
+  p.x_m = x;
+  p.y_m = y;
+  // Released higher than a centimetre above its resting height, or onto another piece: it
+  // falls over.
+  const bool dropped = z - dim.grasp_height_m > 0.010;
+  const bool onto_piece = find_piece_near(x, y, dim.base_diameter_m * 0.6) >= 0;
+  if (dropped || onto_piece) {
+    p.upright = false;
+    p.yaw_rad = std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng_);
+    out.knocked_over = true;
+    out.note = dropped ? "released " + std::to_string(z - dim.grasp_height_m) +
+                             " m above its grasp height: it fell over"
+                       : "released onto another piece: it fell over";
+  }
+  pieces_.push_back(p);
+  return out;
+}
+
+void World::person_move(const board::Position& before, const board::Move& move,
+                        double placement_noise_m) {
+  const board::MoveInfo info = before.classify(move);
+  std::uniform_real_distribution<double> u(-placement_noise_m, placement_noise_m);
+  const double half = geometry_.square_size_m / 2;
+  auto take = [&](Square s) -> std::optional<vision::PhysicalPiece> {
+    const board::Point3 c = geometry_.p_BS(s);
+    const int i = find_piece_near(c.x, c.y, half);
+    if (i < 0) return std::nullopt;
+    vision::PhysicalPiece p = pieces_[static_cast<std::size_t>(i)];
+    pieces_.erase(pieces_.begin() + i);
+    return p;
+  };
+  auto put = [&](vision::PhysicalPiece p, Square s) {
+    const board::Point3 c = geometry_.p_BS(s);
+    p.x_m = c.x + u(rng_);
+    p.y_m = c.y + u(rng_);
+    p.upright = true;
+    pieces_.push_back(p);
+  };
+  // Pieces the person takes off the board go in a row in front of rank 1 (y < 0).
+  auto set_aside = [&](vision::PhysicalPiece p) {
+    const int k = person_side_slots_used_++;
+    p.x_m = 0.02 + 0.03 * (k % 12);
+    p.y_m = -0.04 - 0.03 * (k / 12);
+    p.upright = true;
+    pieces_.push_back(p);
+  };
+  if (info.captured_square) {
+    if (auto victim = take(*info.captured_square)) set_aside(*victim);
+  }
+  auto mover = take(move.from);
+  if (!mover) return;  // nothing there: the caller asked for an impossible move
+  if (info.promotion) {
+    set_aside(*mover);
+    vision::PhysicalPiece promoted = *mover;
+    promoted.piece.type = *info.promotion;
+    put(promoted, move.to);
+  } else {
+    put(*mover, move.to);
+  }
+  if (info.castling && info.rook_from && info.rook_to) {
+    if (auto rook = take(*info.rook_from)) put(*rook, *info.rook_to);
+  }
+}
+
+bool World::knock_over(Square square) {
+  const board::Point3 c = geometry_.p_BS(square);
+  const int i = find_piece_near(c.x, c.y, geometry_.square_size_m / 2);
+  if (i < 0) return false;
+  vision::PhysicalPiece& p = pieces_[static_cast<std::size_t>(i)];
+  p.upright = false;
+  p.yaw_rad = std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng_);
+  return true;
+}
+
+void World::fix_board(const board::Position& position) {
+  // Keep whatever lies outside the 8x8 squares (tray, reserve, the person's side); put the
+  // board itself right.
+  std::vector<vision::PhysicalPiece> off_board;
+  for (const vision::PhysicalPiece& p : pieces_) {
+    if (!geometry_.square_at(p.x_m, p.y_m)) off_board.push_back(p);
+  }
+  pieces_ = std::move(off_board);
+  held_.reset();
+  for (int i = 0; i < 64; ++i) {
+    const Square s(i);
+    if (auto p = position.piece_on(s)) {
+      const board::Point3 c = geometry_.p_BS(s);
+      const double yaw = p->color == board::Color::kWhite ? 0.0 : std::numbers::pi;
+      pieces_.push_back({*p, c.x, c.y, true, yaw});
+    }
+  }
+}
+
+void World::place(const board::Piece& piece, double x_B, double y_B) {
+  pieces_.push_back({piece, x_B, y_B, true, 0.0});
+}
+
+bool World::remove_near(double x_B, double y_B, double radius_m) {
+  const int i = find_piece_near(x_B, y_B, radius_m);
+  if (i < 0) return false;
+  pieces_.erase(pieces_.begin() + i);
+  return true;
+}
+
+vision::Occluder World::hand_over(Square square) const {
+  const board::Point3 c = geometry_.p_BS(square);
+  vision::Occluder o;
+  o.p_B_palm = Eigen::Vector3d(c.x, c.y - 0.02, 0.09);
+  o.yaw_rad = 0.0;
+  return o;
+}
+
+vision::SceneDescription World::scene() const {
+  vision::SceneDescription s;
+  s.geometry = geometry_;
+  s.pieces = pieces_;
+  s.occluder = occluder_;
+  return s;
+}
+
+std::array<std::optional<Piece>, 64> World::occupancy() const {
+  std::array<std::optional<Piece>, 64> occ{};
+  for (const vision::PhysicalPiece& p : pieces_) {
+    if (!p.upright) continue;
+    const auto s = geometry_.square_at(p.x_m, p.y_m);
+    if (!s) continue;
+    const board::Point3 c = geometry_.p_BS(*s);
+    if (std::hypot(p.x_m - c.x, p.y_m - c.y) <= geometry_.square_size_m / 4) {
+      occ[static_cast<std::size_t>(s->index())] = p.piece;
+    }
+  }
+  return occ;
+}
+
+int World::pieces_in_tray() const {
+  int n = 0;
+  for (const vision::PhysicalPiece& p : pieces_) {
+    if (p.x_m > geometry_.outer_size_m()) ++n;
+  }
+  return n;
+}
+
+}  // namespace chessarm::app::sim

@@ -1,0 +1,94 @@
+#pragma once
+/// The simulated world of `chessarm play` in simulation: where every physical piece really
+/// is. The arm changes it only through its gripper (a close at the tool pose grasps whatever
+/// piece is there, an open drops the held piece where the tool is), the simulated person
+/// changes it with their hand, and the simulated camera renders it. Nothing here tells the
+/// program what move was made: the program has to see it.
+///
+/// Frames: pieces live in the board frame B (board/geometry.hpp); the arm's tool pose comes
+/// from forward kinematics in the robot base R and is mapped to B with the TRUE board pose
+/// X_RB (the program itself only knows its calibrated estimate).
+
+#include <Eigen/Geometry>
+#include <array>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "chessarm/arm/robot_model.hpp"
+#include "chessarm/board/geometry.hpp"
+#include "chessarm/board/position.hpp"
+#include "chessarm/vision/scene.hpp"
+
+namespace chessarm::app::sim {
+
+/// What happened at one gripper action, for diagnostics and tests.
+struct GripperOutcome {
+  bool closed = false;
+  std::optional<board::Piece> piece;  ///< grasped (close) or released (open) piece
+  Eigen::Vector3d p_BG{0, 0, 0};      ///< true tool position in B [m]
+  bool knocked_over = false;          ///< the released piece fell over
+  std::string note;                   ///< e.g. "closed on nothing at (0.112, 0.301) m"
+};
+
+class World {
+ public:
+  /// @param X_RB_true true board pose in the robot base [m]
+  World(board::BoardGeometry geometry, Eigen::Isometry3d X_RB_true, arm::RobotModel model,
+        std::uint64_t seed);
+
+  /// Sets up `position` with every piece upright on its square centre and the reserve slots
+  /// filled; clears the tray and anything held.
+  void reset(const board::Position& position);
+
+  /// The arm's gripper closed (`closed`) or opened with the arm at joints `q` [rad].
+  GripperOutcome gripper(bool closed, const Eigen::VectorXd& q);
+
+  /// The simulated person plays `move` in `before`: lifts the piece (and a captured piece,
+  /// which they put down beside the board on their side), puts it on the target square with a
+  /// small random offset (at most `placement_noise_m`), handles castling, en passant and
+  /// promotion (the pawn goes off the board, the new piece comes from their side).
+  void person_move(const board::Position& before, const board::Move& move,
+                   double placement_noise_m = 0.002);
+
+  /// Knocks the piece on `square` over (fault injection). False when the square is empty.
+  bool knock_over(board::Square square);
+  /// Puts every piece back upright on its square as in `position`, keeping the tray (the
+  /// person fixing the board after the program reported a problem).
+  void fix_board(const board::Position& position);
+
+  /// Puts `piece` upright at (x, y) in B [m] (restoring the tray on resume).
+  void place(const board::Piece& piece, double x_B, double y_B);
+  /// Removes the piece standing within `radius_m` of (x, y) in B; false if none.
+  bool remove_near(double x_B, double y_B, double radius_m);
+
+  void set_occluder(std::optional<vision::Occluder> occluder) { occluder_ = occluder; }
+  bool hand_in_view() const { return occluder_.has_value(); }
+  /// Where the person's hand would be while moving a piece on `square` (for the camera).
+  vision::Occluder hand_over(board::Square square) const;
+
+  /// The scene for the renderer: every piece not held by the gripper, plus the hand.
+  vision::SceneDescription scene() const;
+  /// Which piece stands upright within a quarter square of each square centre (ground truth).
+  std::array<std::optional<board::Piece>, 64> occupancy() const;
+  /// Number of pieces currently in the capture tray area (x beyond the board's h side).
+  int pieces_in_tray() const;
+  const std::optional<vision::PhysicalPiece>& held() const { return held_; }
+  const board::BoardGeometry& geometry() const { return geometry_; }
+  const Eigen::Isometry3d& X_RB() const { return X_RB_; }
+
+ private:
+  int find_piece_near(double x, double y, double radius) const;
+
+  board::BoardGeometry geometry_;
+  Eigen::Isometry3d X_RB_;
+  arm::RobotModel model_;
+  std::mt19937_64 rng_;
+  std::vector<vision::PhysicalPiece> pieces_;
+  std::optional<vision::PhysicalPiece> held_;
+  std::optional<vision::Occluder> occluder_;
+  int person_side_slots_used_ = 0;
+};
+
+}  // namespace chessarm::app::sim

@@ -1,0 +1,31 @@
+#pragma once
+/// Motions the play loop needs besides chess moves: a checked joint motion in the world of a
+/// position (moving to the rest pose at start-up, calibration poses) and the continuation of
+/// a move plan that was interrupted (serial fault, E-stop) with the arm stopped off its path.
+
+#include <Eigen/Core>
+#include <cstddef>
+
+#include "chessarm/planner/planner.hpp"
+
+namespace chessarm::planner {
+
+/// Collision-free, time-parameterized joint motion q0 -> q1 [rad] with the empty, open
+/// gripper in the world of `position` (pieces on their squares, tray and reserve as in
+/// `config`). Errors: kStartInCollision, kNoPath, kBadInput (limits).
+Expected<arm::JointTrajectory, PlanError> plan_joint_motion(const PlannerConfig& config,
+                                                            const board::Position& position,
+                                                            const Eigen::VectorXd& q0,
+                                                            const Eigen::VectorXd& q1);
+
+/// The rest of `plan` after its steps [0, next_step) were executed and the arm stopped at
+/// q_now: a collision-free motion from q_now to where step `next_step` starts (with the
+/// world as those executed steps left it, the held piece attached), then the remaining steps
+/// unchanged. The plan was made from `position` and `q_start`. Errors: kBadInput (step index
+/// or plan inconsistent), kStartInCollision, kNoPath.
+Expected<MovePlan, PlanError> resume_plan(const PlannerConfig& config,
+                                          const board::Position& position, const MovePlan& plan,
+                                          const Eigen::VectorXd& q_start, std::size_t next_step,
+                                          const Eigen::VectorXd& q_now);
+
+}  // namespace chessarm::planner
