@@ -151,8 +151,17 @@ TEST_CASE("calibrate camera CLI: calibrates a rendered target set back to the si
 }  // TEST_SUITE("slow")
 
 TEST_CASE("calibrate CLI: unknown verbs and missing folders are usage errors") {
-  CHECK_THROWS_WITH(run(run_calibrate, {"lens"}), "calibrate: unknown verb 'lens' (one of: camera)");
-  CHECK_THROWS_WITH(run(run_calibrate, {}), "calibrate: missing VERB (one of: camera)");
+  // The verb list grows (hand-eye is another module's verb): check the start of the message.
+  const auto usage_error = [](const chessarm::app::Args& args) {
+    try {
+      run(run_calibrate, args);
+    } catch (const chessarm::cli::UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no usage error");
+  };
+  CHECK(usage_error({"lens"}).rfind("calibrate: unknown verb 'lens' (one of: camera", 0) == 0);
+  CHECK(usage_error({}).rfind("calibrate: missing VERB (one of: camera", 0) == 0);
   const Run r = run(run_calibrate, {"camera", "--images", "/nonexistent_dir"});
   CHECK(r.rc == 2);
   CHECK(r.err == "error: calibrate camera: --images /nonexistent_dir: not a directory\n");
