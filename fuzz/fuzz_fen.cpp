@@ -7,6 +7,13 @@
 
 #include "chessarm/board/position.hpp"
 
+// The rules tables (magic bitboards) are built once on first use; under the sanitizers that
+// takes seconds, so do it before the first input instead of inside it (libFuzzer's timeout).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  (void)chessarm::board::Position::start();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using chessarm::board::Position;
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -23,11 +23,19 @@ const std::array<Position, 5>& positions() {
       // En passant available.
       Position::from_fen("4k3/8/8/3pP3/8/8/8/4K3 w - d6 0 2").value(),
       // Ambiguous knights/rooks (disambiguation by file, rank and both).
-      Position::from_fen("4k3/8/1N3N2/8/1N3N2/8/8/R3K2R w - - 0 1").value(),
+      Position::from_fen("4k3/8/1N5N/8/1N5N/8/8/R3K2R w - - 0 1").value(),
   };
   return kPositions;
 }
 }  // namespace
+
+// The rules tables (magic bitboards) are built once on first use; under the sanitizers that
+// takes seconds, so do it before the first input instead of inside it (libFuzzer's timeout).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  (void)chessarm::board::Position::start();
+  (void)positions();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace chessarm::board;

@@ -7,6 +7,13 @@
 
 #include "chessarm/board/pgn.hpp"
 
+// The rules tables (magic bitboards) are built once on first use; under the sanitizers that
+// takes seconds, so do it before the first input instead of inside it (libFuzzer's timeout).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  (void)chessarm::board::Position::start();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace chessarm::board;
   if (size > 64 * 1024) return 0;  // keep executions fast; files of this size are covered by tests
