@@ -152,7 +152,7 @@ TEST_CASE("Replay: a promotion without the person's answer stops and asks") {
 }
 
 TEST_SUITE("slow") {
-  TEST_CASE("Accuracy: random legal games, random light/noise/pose: no wrong move accepted") {
+  TEST_CASE("Accuracy: random games in random light and noise and pose accept no wrong move") {
     AccuracyOptions o;
     o.games = 6;
     o.plies_per_game = 16;
