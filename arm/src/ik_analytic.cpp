@@ -19,9 +19,12 @@ constexpr double kPi = std::numbers::pi;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 inline double wrap(double a) {
-  // (-pi, pi]
-  a = std::remainder(a, 2 * kPi);
-  return a <= -kPi ? a + 2 * kPi : a;
+  // (-pi, pi]; the OPW angles are within a few pi, so two conditional steps beat remainder().
+  if (a > kPi) a -= 2 * kPi;
+  if (a > kPi) a -= 2 * kPi;
+  if (a <= -kPi) a += 2 * kPi;
+  if (a <= -kPi) a += 2 * kPi;
+  return std::isfinite(a) && (a > kPi || a <= -kPi) ? std::remainder(a, 2 * kPi) : a;
 }
 
 inline Eigen::Matrix3d rz(double t) {
@@ -80,8 +83,9 @@ namespace detail {
 
 void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double singular_tol,
                  const Vec6* q_seed, IkBranches& out) {
-  // Target flange in the OPW frames.
-  const Eigen::Isometry3d X = o.X_RO.inverse() * X_RE * o.X_FE.inverse();
+  // Target flange in the OPW frames (the AR4's are the model's own: skip the products).
+  const bool identity_frames = o.X_RO.matrix().isIdentity(0.0) && o.X_FE.matrix().isIdentity(0.0);
+  const Eigen::Isometry3d X = identity_frames ? X_RE : Eigen::Isometry3d(o.X_RO.inverse() * X_RE * o.X_FE.inverse());
   const Eigen::Matrix3d& R = X.linear();
   const Eigen::Vector3d C = X.translation() - o.c4 * R.col(2);
 
@@ -89,6 +93,14 @@ void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double s
   const double tmp1 = std::atan2(C.y(), C.x());
   const double tmp2 = std::atan2(o.b, nx1 + o.a1);
   const double th1[2] = {tmp1 - tmp2, tmp1 + tmp2 - kPi};
+  // sin/cos of both theta1 algebraically from the wrist-centre direction (no trig calls):
+  // tmp1 = atan2(cy, cx), tmp2 = atan2(b, nx1 + a1).
+  const double rxy = std::hypot(C.x(), C.y());
+  const double c_t1 = rxy > 0 ? C.x() / rxy : 1.0, s_t1 = rxy > 0 ? C.y() / rxy : 0.0;
+  const double r2 = std::hypot(o.b, nx1 + o.a1);
+  const double c_t2 = r2 > 0 ? (nx1 + o.a1) / r2 : 1.0, s_t2 = r2 > 0 ? o.b / r2 : 0.0;
+  const double cos1[2] = {c_t1 * c_t2 + s_t1 * s_t2, -(c_t1 * c_t2 - s_t1 * s_t2)};
+  const double sin1[2] = {s_t1 * c_t2 - c_t1 * s_t2, -(s_t1 * c_t2 + c_t1 * s_t2)};
 
   const double tmp3 = C.z() - o.c1;
   const double s1_2 = nx1 * nx1 + tmp3 * tmp3;
@@ -127,7 +139,7 @@ void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double s
     b0.wrist_singular = b1.wrist_singular = false;
     b0.within_limits = b1.within_limits = false;
     if (!ok) continue;
-    const double sn1 = std::sin(arm.t1), cs1 = std::cos(arm.t1);
+    const double sn1 = arm.back ? sin1[1] : sin1[0], cs1 = arm.back ? cos1[1] : cos1[0];
     const double s23 = std::sin(arm.t2 + arm.t3), c23 = std::cos(arm.t2 + arm.t3);
     const double m = R(0, 2) * s23 * cs1 + R(1, 2) * s23 * sn1 + R(2, 2) * c23;
     const double sin5 = std::sqrt(std::max(0.0, 1.0 - m * m));

@@ -19,6 +19,7 @@ void opw_inverse(const OpwParameters& opw, const Eigen::Isometry3d& X_RE, double
 
 /// Some q + 2 pi k within [lo, hi] (tolerance kLimitTol).
 inline bool has_copy_within(double q, double lo, double hi) {
+  if (q >= lo && q <= hi) return true;
   if (!std::isfinite(lo) || !std::isfinite(hi)) return true;
   const double k = std::ceil((lo - kLimitTol - q) / kTwoPi);
   return q + k * kTwoPi <= hi + kLimitTol;
