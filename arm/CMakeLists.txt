@@ -28,7 +28,7 @@ set(ARM_DYN_SOURCES
 chessarm_add_module(arm
   SOURCES ${ARM_MODEL_SOURCES} ${ARM_DYN_SOURCES} ${ARM_DRIVER_SOURCES}
   PUBLIC_DEPS chessarm::common Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS urdfdom::urdfdom_model
+  PRIVATE_DEPS urdfdom::urdfdom_model tinyxml  # tinyxml: URDF joint-graph pre-check (urdf.cpp)
 )
 
 # Dynamics code generator (arm-dyn): expression graph + emitter (internal library), the

@@ -27,10 +27,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::remove(path.c_str());
   if (model) {
     static const std::string saved = temp_path("_camera_saved.yaml");
-    if (!model->save(saved)) std::abort();
+    if (auto st = model->save(saved); !st) {
+      std::fprintf(stderr, "save failed: %s\n", st.error().message.c_str());
+      std::abort();
+    }
     auto again = chessarm::vision::CameraModel::load(saved);
     std::remove(saved.c_str());
-    if (!again) std::abort();  // a model we accepted and wrote must load back
+    if (!again) {  // a model we accepted and wrote must load back
+      std::fprintf(stderr, "reload failed: %s\n", again.error().message.c_str());
+      std::abort();
+    }
   }
   return 0;
 }

@@ -1,10 +1,12 @@
 // RobotModel from a URDF (ROS URDF XML, http://wiki.ros.org/urdf/XML) through urdfdom.
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -106,11 +108,50 @@ RobotModel RobotModel::from_urdf(const std::string& path, const UrdfOptions& opt
   return from_urdf_string(ss.str(), options, path);
 }
 
+namespace {
+// urdfdom links a child link into its parent's child_links (shared_ptr) before it validates the
+// tree, so a joint whose child is its own parent, a link with two parent joints or a parent
+// cycle leaks the whole model (found by fuzz/fuzz_urdf.cpp; regression inputs in
+// assets/testdata/fuzz/urdf/). Rejects those graphs before urdfdom sees them.
+void check_joint_graph(const std::string& xml, const std::string& src) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) return;  // urdfdom reports the XML error
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return;
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child -> (parent, joint)
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* pe = j->FirstChildElement("parent");
+    const TiXmlElement* ce = j->FirstChildElement("child");
+    const char* pl = pe ? pe->Attribute("link") : nullptr;
+    const char* cl = ce ? ce->Attribute("link") : nullptr;
+    if (!pl || !cl) continue;  // urdfdom reports the missing element
+    const char* jn = j->Attribute("name");
+    const std::string joint = jn ? jn : "";
+    if (std::string(pl) == cl) bad(src + ": joint '" + joint + "': parent and child are the same link '" + cl + "'");
+    auto [it, inserted] = parent_of.emplace(cl, std::make_pair(std::string(pl), joint));
+    if (!inserted)
+      bad(src + ": link '" + cl + "' is the child of two joints ('" + it->second.second + "' and '" + joint +
+          "'); a URDF must be a tree");
+  }
+  for (const auto& [start, unused] : parent_of) {
+    std::string link = start;
+    for (size_t steps = 0; steps <= parent_of.size(); ++steps) {
+      auto it = parent_of.find(link);
+      if (it == parent_of.end()) break;
+      link = it->second.first;
+      if (link == start) bad(src + ": link '" + start + "' is its own ancestor (joint cycle); a URDF must be a tree");
+    }
+  }
+}
+}  // namespace
+
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const UrdfOptions& options,
                                         const std::string& source_name) {
   const std::string src = "URDF '" + source_name + "'";
   if (!(options.default_velocity_rad_s > 0) || !(options.default_acceleration_rad_s2 > 0))
     bad(src + ": UrdfOptions default_velocity_rad_s and default_acceleration_rad_s2 must be > 0");
+  check_joint_graph(xml, src);
   CaptureHandler capture;
   console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
   console_bridge::useOutputHandler(&capture);

@@ -143,6 +143,11 @@ Expected<CameraModel, CameraError> CameraModel::load(const std::string& path) {
   } catch (const cv::Exception& e) {
     return fail(CameraErrorCode::kParseError,
                 "camera file " + path + ": cannot parse: " + e.err);
+  } catch (const std::exception& e) {
+    // OpenCV's parser rethrows non-cv errors, e.g. std::length_error on a garbled key
+    // (found by fuzz/fuzz_camera.cpp; regression input in assets/testdata/fuzz/camera/).
+    return fail(CameraErrorCode::kParseError,
+                "camera file " + path + ": cannot parse: " + e.what());
   }
   const auto missing = [&](const char* key) {
     return fail(CameraErrorCode::kMissingField, "camera file " + path + ": missing key '" +
@@ -161,6 +166,20 @@ Expected<CameraModel, CameraError> CameraModel::load(const std::string& path) {
     m.height_px = static_cast<int>(h);
     const cv::FileNode kn = fs["camera_matrix"];
     if (kn.empty()) return missing("camera_matrix");
+    // Check the declared size before OpenCV allocates it: a garbled "rows: )" reads as a huge
+    // size and asks for tens of GB (found by fuzz/fuzz_camera.cpp; regression input in
+    // assets/testdata/fuzz/camera/).
+    const auto bad_size = [](const cv::FileNode& node, int max_elems) {
+      if (!node.isMap()) return false;  // a plain sequence: OpenCV sizes it from the data
+      const cv::FileNode r = node["rows"], c = node["cols"];
+      const bool ok = r.isInt() && c.isInt() && static_cast<int>(r) >= 0 && static_cast<int>(c) >= 0 &&
+                      static_cast<long long>(static_cast<int>(r)) * static_cast<int>(c) <= max_elems;
+      return !ok;
+    };
+    if (bad_size(kn, 9)) {
+      return fail(CameraErrorCode::kInvalidValue,
+                  "camera file " + path + ": camera_matrix rows/cols must be integers, 3x3");
+    }
     cv::Mat K;
     kn >> K;
     if (K.rows != 3 || K.cols != 3) {
@@ -183,6 +202,12 @@ Expected<CameraModel, CameraError> CameraModel::load(const std::string& path) {
     m.cy = K.at<double>(1, 2);
     const cv::FileNode dn = fs["distortion_coefficients"];
     if (dn.empty()) return missing("distortion_coefficients");
+    if (bad_size(dn, 14)) {
+      return fail(CameraErrorCode::kInvalidValue,
+                  "camera file " + path +
+                      ": distortion_coefficients rows/cols must be integers, at most 14 values "
+                      "(OpenCV's largest distortion model)");
+    }
     cv::Mat D;
     dn >> D;
     if (!D.empty()) {
@@ -198,6 +223,8 @@ Expected<CameraModel, CameraError> CameraModel::load(const std::string& path) {
     if (!nn.empty() && nn.isString()) m.name = static_cast<std::string>(nn);
   } catch (const cv::Exception& e) {
     return fail(CameraErrorCode::kParseError, "camera file " + path + ": " + e.err);
+  } catch (const std::exception& e) {
+    return fail(CameraErrorCode::kParseError, "camera file " + path + ": " + e.what());
   }
   try {
     m.validate();
@@ -213,7 +240,9 @@ Status<CameraError> CameraModel::save(const std::string& path) const {
     if (!fs.isOpened()) {
       return fail(CameraErrorCode::kWriteFailed, "camera file " + path + ": cannot open for writing");
     }
-    if (!name.empty()) fs << "camera_name" << name;
+    // cv::write, not <<: operator<< takes a value starting with '[', ']', '{' or '}' as a
+    // structure bracket (found by fuzz/fuzz_camera.cpp; regression in assets/testdata/fuzz/camera/).
+    if (!name.empty()) cv::write(fs, "camera_name", name);
     fs << "image_width" << width_px << "image_height" << height_px;
     fs << "camera_matrix" << cv::Mat(K());
     fs << "distortion_coefficients" << dist_coeffs();
