@@ -59,7 +59,7 @@ int run_calibrate_hand_eye(const Args& args) {
     std::cerr << "error: " << arm.error().message << "\n";
     return 1;
   }
-  const Eigen::Isometry3d X_CB_true = vision::default_camera_pose(pcfg.board);
+  const Eigen::Isometry3d X_CB_true = sim_camera_pose(cfg);
   const Eigen::Isometry3d X_RC_true = pcfg.X_RB * X_CB_true.inverse();
   vision::RenderOptions ro;
   ro.noise_sigma = cfg.sim.noise_sigma;

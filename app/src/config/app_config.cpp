@@ -53,6 +53,10 @@ void read_board(Section& s, board::BoardGeometry& g) {
 
 AppConfig AppConfig::defaults() {
   AppConfig c;
+  // The firmware ramps at exactly the model's 30 deg/s^2; a trajectory planned at the full
+  // limit leaves no room for the streamer's corrections and lags by degrees. 85 % keeps the
+  // tracking error near half a degree (docs/arm_driver.md, measured on the emulator).
+  c.planner.timing.limit_fraction = 0.85;
   return c;
 }
 

@@ -91,7 +91,12 @@ void ArmLink::sync_world(sim::GripperOutcome* outcome) {
   const auto events = emulator_->gripper_events();
   for (; events_seen_ < events.size(); ++events_seen_) {
     const auto& e = events[events_seen_];
-    sim::GripperOutcome o = world_->gripper(e.closed, e.q);
+    // Servo angle -> inner jaw opening (both jaws travel, mimic joints).
+    const auto* g = driver_->gripper_link();
+    const auto& go = g->options();
+    const double jaw = (e.servo_deg - go.closed_angle_deg) /
+                       (go.open_angle_deg - go.closed_angle_deg) * go.max_width_m;
+    sim::GripperOutcome o = world_->gripper(2.0 * jaw, e.q);
     if (outcome) *outcome = o;
   }
 }
@@ -100,7 +105,9 @@ Status<DriverError> ArmLink::gripper(double width_m, bool grasp, sim::GripperOut
   (void)grasp;
   auto* g = driver_->gripper_link();
   if (!g) return fail(DriverErrorCode::kNoGripper, "no gripper attached");
-  const double w = std::clamp(width_m, 0.0, g->options().max_width_m);
+  // The planner speaks the inner jaw opening; the Nano's width is one jaw's travel (the
+  // second jaw mimics it), ar4.md §4.
+  const double w = std::clamp(width_m / 2.0, 0.0, g->options().max_width_m);
   if (auto s = driver_->gripper(arm::driver::GripperCommand::width(w)); !s) return s;
   // The servo needs time to travel (about 0.2 s for the jaw stroke, scaled in simulation).
   std::this_thread::sleep_for(std::chrono::milliseconds(

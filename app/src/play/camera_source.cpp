@@ -4,6 +4,18 @@
 
 namespace chessarm::app {
 
+Eigen::Isometry3d sim_camera_pose(const AppConfig& config) {
+  const board::BoardGeometry& g = config.planner.board;
+  if (config.sim.camera_eye_B.size() != 3) return vision::default_camera_pose(g);
+  const auto& e = config.sim.camera_eye_B;
+  Eigen::Vector3d target(g.outer_size_m() / 2, g.outer_size_m() / 2, 0);
+  if (config.sim.camera_target_B.size() == 3) {
+    target = {config.sim.camera_target_B[0], config.sim.camera_target_B[1],
+              config.sim.camera_target_B[2]};
+  }
+  return vision::look_at(Eigen::Vector3d(e[0], e[1], e[2]), target);
+}
+
 SimCamera::SimCamera(const sim::World& world, vision::CameraModel camera,
                      Eigen::Isometry3d X_CB_true, vision::RenderOptions options)
     : world_(world), camera_(std::move(camera)), X_CB_(X_CB_true), options_(options) {}

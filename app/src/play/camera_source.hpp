@@ -13,7 +13,12 @@
 #include "chessarm/vision/renderer.hpp"
 #include "sim/world.hpp"
 
+#include "config/app_config.hpp"
+
 namespace chessarm::app {
+
+/// The simulated camera's true pose X_CB from config.sim (eye and target in B).
+Eigen::Isometry3d sim_camera_pose(const AppConfig& config);
 
 enum class FrameErrorCode {
   kOpenFailed,  ///< the camera could not be opened

@@ -209,16 +209,7 @@ class Session {
 
     // Camera.
     if (sim_camera) {
-      Eigen::Isometry3d X_CB = vision::default_camera_pose(pcfg_.board);
-      if (!cfg_.sim.camera_eye_B.empty()) {
-        const auto& e = cfg_.sim.camera_eye_B;
-        Eigen::Vector3d target(pcfg_.board.outer_size_m() / 2, pcfg_.board.outer_size_m() / 2, 0);
-        if (!cfg_.sim.camera_target_B.empty()) {
-          target = {cfg_.sim.camera_target_B[0], cfg_.sim.camera_target_B[1],
-                    cfg_.sim.camera_target_B[2]};
-        }
-        X_CB = vision::look_at(Eigen::Vector3d(e[0], e[1], e[2]), target);
-      }
+      const Eigen::Isometry3d X_CB = sim_camera_pose(cfg_);
       X_RC_true_ = cfg_.planner.X_RB * X_CB.inverse();
       render_.noise_sigma = cfg_.sim.noise_sigma;
       render_.light_intensity = cfg_.sim.light_intensity;
@@ -262,7 +253,16 @@ class Session {
     auto view = eyes_->wait_stable(40);
     if (!view) throw Abort{kPlayFailed, "board: " + view.error().message};
     const vision::BoardPose& bp = view->pose;
-    pcfg_.X_RB = X_RC_ * bp.X_CB;
+    // The board lies flat on the table: keep the measured position and heading, drop the
+    // residual tilt of the estimate (tenths of a degree) that the planner rejects.
+    {
+      const Eigen::Isometry3d X = X_RC_ * bp.X_CB;
+      const Eigen::Vector3d x_B = X.linear().col(0);
+      const double yaw = std::atan2(x_B.y(), x_B.x());
+      pcfg_.X_RB = Eigen::Isometry3d::Identity();
+      pcfg_.X_RB.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      pcfg_.X_RB.translation() = X.translation();
+    }
     out_ << "board: found with " << bp.tags_used.size() << " of " << pcfg_.board.tags.size()
          << " tags, reprojection " << bp.rms_error_px << " px";
     if (sim_) {

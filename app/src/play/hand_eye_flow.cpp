@@ -5,6 +5,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
 
 #include "chessarm/arm/ik.hpp"
 #include "chessarm/arm/kinematics.hpp"
@@ -117,11 +119,14 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     const vision::RenderOptions& render, const board::Position& position,
     const HandEyeFlowOptions& options, std::ostream& log) {
   const arm::RobotModel& model = config.model;
+  // The tag plate is held flat between the fingers, printed face away from the flange: its
+  // centre `tag_offset_m` beyond the TCP along z_G, its normal z_T = -z_G (x_T = x_G).
   Eigen::Isometry3d X_GT = Eigen::Isometry3d::Identity();
   X_GT.translation() = Eigen::Vector3d(0, 0, options.tag_offset_m);
-  // Nominal tag position: above the board's rank-8 half, 25 cm up, facing the camera.
+  X_GT.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  // Nominal tag position: 15 cm above the board centre, facing the camera.
   const double L = config.board.outer_size_m();
-  const Eigen::Vector3d p0 = config.X_RB * Eigen::Vector3d(L / 2, 0.75 * L, 0.25);
+  const Eigen::Vector3d p0 = config.X_RB * Eigen::Vector3d(L / 2, L / 2, 0.15);
   const Eigen::Vector3d p_cam = X_RC_true.translation();
   std::mt19937 rng(options.seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -132,9 +137,9 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
   if (!q) return fail(Code::kSolveFailed, "arm: " + q.error().message);
   int tries = 0;
   while (static_cast<int>(samples.size()) < options.poses && tries++ < options.poses * 12) {
-    const Eigen::Vector3d p = p0 + Eigen::Vector3d(0.08 * u(rng), 0.08 * u(rng), 0.06 * u(rng));
+    const Eigen::Vector3d p = p0 + Eigen::Vector3d(0.08 * u(rng), 0.08 * u(rng), 0.05 * u(rng));
     const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const double angle = (15.0 + 20.0 * (0.5 + 0.5 * u(rng))) * M_PI / 180.0;
+    const double angle = (12.0 + 16.0 * (0.5 + 0.5 * u(rng))) * M_PI / 180.0;
     Eigen::Isometry3d X_RT = Eigen::Isometry3d::Identity();
     X_RT.linear() = Eigen::AngleAxisd(angle, axis) * frame_facing(p_cam - p);
     X_RT.translation() = p;
@@ -143,16 +148,33 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     if (X_RT.linear().col(2).dot(to_cam) < std::cos(50.0 * M_PI / 180.0)) continue;
     const Eigen::Isometry3d X_RG = X_RT * X_GT.inverse();
     auto goal = arm::ik_nearest(model, X_RG, *q);
-    if (!goal) continue;
+    if (!goal) {
+      if (std::getenv("CHESSARM_DEBUG_HANDEYE")) log << "  ik: " << goal.error().message << "\n";
+      continue;
+    }
     auto traj = planner::plan_joint_motion(config, position, *q, *goal);
-    if (!traj) continue;
+    if (!traj) {
+      if (std::getenv("CHESSARM_DEBUG_HANDEYE")) log << "  motion: " << traj.error().message << "\n";
+      continue;
+    }
     if (traj->points.size() > 1) {
       auto r = arm.stream(*traj);
-      if (!r) return fail(Code::kSolveFailed, "arm motion: " + r.error().message);
+      if (!r) {
+        // The arm stopped (tracking error, link fault): skip this pose, go on from where it
+        // stands -- a calibration pose is not worth ending the procedure for.
+        log << "hand-eye: pose skipped: " << r.error().message << "\n";
+        if (auto rec = arm.recover(r.error(), log); !rec) {
+          return fail(Code::kSolveFailed, "arm link: " + rec.error().message);
+        }
+        auto q_now = arm.q();
+        if (!q_now) return fail(Code::kSolveFailed, "arm: " + q_now.error().message);
+        q = *q_now;
+        continue;
+      }
     }
     auto q_meas = arm.q();
     if (!q_meas) return fail(Code::kSolveFailed, "arm: " + q_meas.error().message);
-    q = *goal;
+    q = *q_meas;
     // The camera's view: the world, plus the tag where the arm really holds it.
     vision::RenderOptions ro = render;
     ro.noise_sigma = 0;
@@ -171,6 +193,9 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
       tmp.convertTo(image, CV_8UC3);
     }
     auto X_CT = measure_tag(image, camera, options.tag_id, options.tag_size_m);
+    if (std::getenv("CHESSARM_DEBUG_HANDEYE")) {
+      cv::imwrite("/tmp/handeye_" + std::to_string(tries) + ".png", image);
+    }
     if (!X_CT) continue;
     // The tag sits on the tool; FK of the measured joints gives the flange.
     const Eigen::Isometry3d X_RE = arm::fk(model, *q_meas);

@@ -28,7 +28,8 @@ struct HandEyeFlowOptions {
   int poses = 14;              ///< poses to measure
   int tag_id = 100;            ///< calibration tag (not one of the board's)
   double tag_size_m = 0.06;    ///< black-border side of the calibration tag
-  /// Tag on the tool: centre `tag_offset_m` beyond the TCP along z_G, printed face toward +z_G.
+  /// Tag on the tool: a plate held flat in the fingers, centre `tag_offset_m` beyond the TCP
+  /// along z_G, printed face toward -z_G (up when the gripper points down).
   double tag_offset_m = 0.01;
   unsigned seed = 7;
 };

@@ -56,17 +56,24 @@ int World::find_piece_near(double x, double y, double radius) const {
   return best;
 }
 
-GripperOutcome World::gripper(bool closed, const Eigen::VectorXd& q) {
+GripperOutcome World::gripper(double opening_m, const Eigen::VectorXd& q) {
   GripperOutcome out;
-  out.closed = closed;
   const Eigen::Isometry3d X_RG = arm::fk_tool(model_, q);
   out.p_BG = X_RB_.inverse() * X_RG.translation();
   const double x = out.p_BG.x(), y = out.p_BG.y(), z = out.p_BG.z();
-  if (closed) {
-    if (held_) {
-      out.note = "closed while already holding a piece";
-      return out;
-    }
+  constexpr double kSqueeze = 0.0005;  // jaws this close to the grasp diameter hold the piece
+  bool closing = false;
+  if (held_) {
+    closing = opening_m <= geometry_.piece(held_->piece.type).grasp_diameter_m + kSqueeze;
+  } else {
+    const int near = find_piece_near(x, y, 0.006);
+    closing = near >= 0 &&
+              opening_m <= geometry_.piece(pieces_[static_cast<std::size_t>(near)].piece.type)
+                                   .grasp_diameter_m + kSqueeze;
+  }
+  out.closed = closing;
+  if (closing) {
+    if (held_) return out;  // still holding
     // The fingers close around a piece whose axis is within the finger clearance of the tool
     // axis and whose body spans the tool height.
     const int i = find_piece_near(x, y, 0.006);

@@ -42,8 +42,10 @@ class World {
   /// filled; clears the tray and anything held.
   void reset(const board::Position& position);
 
-  /// The arm's gripper closed (`closed`) or opened with the arm at joints `q` [rad].
-  GripperOutcome gripper(bool closed, const Eigen::VectorXd& q);
+  /// The arm's gripper jaws moved to an inner opening of `opening_m` [m] with the arm at
+  /// joints `q` [rad]: jaws closing to a piece's grasp diameter around it grasp it, jaws
+  /// opening wider than the held piece release it.
+  GripperOutcome gripper(double opening_m, const Eigen::VectorXd& q);
 
   /// The simulated person plays `move` in `before`: lifts the piece (and a captured piece,
   /// which they put down beside the board on their side), puts it on the target square with a
