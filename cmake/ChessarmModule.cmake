@@ -39,19 +39,23 @@ function(chessarm_add_module name)
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
-# chessarm_add_test(<module> SOURCES <src>... [DEPS <target>...])
+# chessarm_add_test(<module> [SERIAL] SOURCES <src>... [DEPS <target>...])
 # One doctest binary per module (test_<module>), one CTest entry per TEST_CASE. Cases in
 # doctest test suite "slow" get the CTest label "slow" (ctest -LE slow skips them).
 function(chessarm_add_test module)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;DEPS" ${ARGN})
   set(target test_${module})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE chessarm_doctest_main doctest::doctest ${ARG_DEPS})
   target_compile_definitions(${target} PRIVATE
     CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CHESSARM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   chessarm_target_flags(${target})
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   doctest_discover_tests(${target} ADD_LABELS 1 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-                         PROPERTIES LABELS ${module})
+                         PROPERTIES LABELS ${module} RUN_SERIAL ${serial})
 endfunction()
 
 # chessarm_add_bench(<name> SOURCES <src>... [DEPS <target>...])

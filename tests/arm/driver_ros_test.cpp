@@ -327,7 +327,7 @@ TEST_CASE("Ros21: a joint that never reaches its switch fails calibration with t
   CHECK(c.error().message.find("ER: Failed to move to limit switches.") != std::string::npos);
 }
 
-TEST_CASE("Ros21: park (PK), home, reconnect" * doctest::test_suite("slow")) {
+TEST_CASE("Ros21: park (PK) then home then reconnect" * doctest::test_suite("slow")) {
   Status<DriverError> s;
   ConnectOptions co;
   co.blocking_timeout = 20s;

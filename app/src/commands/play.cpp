@@ -1,4 +1,6 @@
 // chessarm play: a game against the arm (simulated by default).
+#include <ctime>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/args.hpp"
@@ -67,6 +69,25 @@ int run_play(const Args& args) {
   if (p.has("calibrate")) c.arm.calibrate = true;
   c.validate();
   o.resume = p.has("resume");
+  if (c.game.game_dir.empty()) {
+    namespace fs = std::filesystem;
+    if (o.resume) {
+      std::string newest;
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator("games", ec)) {
+        if (e.is_directory() && fs::exists(e.path() / "journal.jsonl")) {
+          newest = std::max(newest, e.path().string());
+        }
+      }
+      if (newest.empty()) throw cli::UsageError("chessarm play --resume: no game in games/");
+      c.game.game_dir = newest;
+    } else {
+      char stamp[32];
+      const std::time_t now = std::time(nullptr);
+      std::strftime(stamp, sizeof stamp, "games/%Y%m%d-%H%M%S", std::localtime(&now));
+      c.game.game_dir = stamp;
+    }
+  }
   o.start_fen = p.get_or("fen", "");
   o.show_dir = p.get_or("show", "");
   o.quiet = p.has("quiet");

@@ -123,7 +123,7 @@ AppConfig AppConfig::load(const std::string& path) {
   });
   top.section("board", [&](Section& s) { read_board(s, c.planner.board); });
   top.section("planner", [&](Section& s) {
-    double x_centre = 0.40, y_offset = 0.03;
+    double x_centre = 0.40, y_offset = -0.03;
     bool moved = false;
     s.section("board_pose", [&](Section& b) {
       b.get("x_centre_m", x_centre);

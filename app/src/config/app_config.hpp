@@ -15,7 +15,8 @@ namespace chessarm::app {
 
 struct GameSettings {
   std::string person_color = "white";  ///< "white" or "black"
-  std::string game_dir = "games/latest";
+  /// "" = games/<date-time> for a new game, the newest folder in games/ for --resume.
+  std::string game_dir;
   int max_plies = 400;                  ///< safety stop of a runaway game
   /// The arm's engine resigns when its score stays below -resign_cp for resign_moves of its
   /// moves; 0 = never resign.
@@ -45,7 +46,7 @@ struct ArmSettings {
   std::string protocol = "ros-2.1";
   std::string model = "mk3";
   int baud = 0;
-  double speed = 5.0;          ///< simulation: simulated seconds per wall second
+  double speed = 3.0;          ///< simulation: simulated seconds per wall second
   bool calibrate = false;      ///< run the limit-switch calibration at start-up
 };
 

@@ -77,11 +77,11 @@ Expected<arm::driver::StreamReport, DriverError> ArmLink::stream(
   // Set-points at 100 Hz of trajectory time (the firmware's 30 deg/s^2 ramps lag a coarser
   // stream by more than the tracking tolerance); a fast simulation multiplies the wall rate.
   so.rate_hz = 100.0;
-  if (emulator_ && speed_ > 3.0) {
+  if (emulator_ && speed_ > 1.5) {
     // A faster-than-real-time simulation multiplies every scheduling hiccup of this host by
     // the time scale (a 10 ms stall at speed 10 is 100 ms of firmware running on the last
     // command), so the tracking tolerance grows with it. Real hardware keeps the default.
-    so.tracking_tolerance_rad *= speed_ / 3.0;
+    so.tracking_tolerance_rad *= speed_ / 1.5;
   }
   return driver_->stream(trajectory, limits_, so);
 }

@@ -373,13 +373,20 @@ class Session {
 
   // ---------------------------------------------------------------- arm motions
   void move_joints_checked(const Eigen::VectorXd& goal, const std::string& what) {
-    auto q = arm_->q();
-    if (!q) throw Abort{kPlayFailed, "arm: " + q.error().message};
-    auto traj = planner::plan_joint_motion(pcfg_, game_.position(), *q, goal);
-    if (!traj) throw Abort{kPlayFailed, "arm motion " + what + ": " + traj.error().message};
-    if (traj->points.size() < 2) return;
-    auto r = arm_->stream(*traj);
-    if (!r) throw Abort{kPlayFailed, "arm motion " + what + ": " + r.error().message};
+    for (int attempt = 1;; ++attempt) {
+      auto q = arm_->q();
+      if (!q) throw Abort{kPlayFailed, "arm: " + q.error().message};
+      auto traj = planner::plan_joint_motion(pcfg_, game_.position(), *q, goal);
+      if (!traj) throw Abort{kPlayFailed, "arm motion " + what + ": " + traj.error().message};
+      if (traj->points.size() < 2) return;
+      auto r = arm_->stream(*traj);
+      if (r) return;
+      out_ << "arm: motion " << what << " failed: " << r.error().message << "\n";
+      if (attempt >= 3) throw Abort{kPlayFailed, "arm motion " + what + ": " + r.error().message};
+      if (auto rec = arm_->recover(r.error(), out_); !rec) {
+        throw Abort{kPlayFailed, "arm link lost: " + rec.error().message};
+      }
+    }
   }
 
   /// Executes a checked plan; on a link fault stops, recovers the link and continues the
