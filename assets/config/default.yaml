@@ -36,7 +36,7 @@ sim:
   light_intensity: 1.0
   light_dir_B: [-0.3, -0.4, 1.0]
   placement_noise_m: 0.002   # how carelessly the simulated person puts pieces down
-  camera_eye_B: [0.195, 0.015, 0.72]     # true camera position in the board frame [m]
+  camera_eye_B: [0.195, 0.115, 0.80]     # true camera position in the board frame [m]
   camera_target_B: [0.195, 0.195, 0.0]   # the point it looks at [m]
 board:
   square_size_m: 0.040

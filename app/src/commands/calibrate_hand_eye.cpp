@@ -29,7 +29,7 @@ int run_calibrate_hand_eye(const Args& args) {
                    "generation seeded by a rough camera position, see docs/hand_eye.md).");
   p.option("config", "FILE", "YAML configuration")
       .option("out", "FILE", "where to save X_RC", "calibration/hand_eye.yaml")
-      .option("poses", "N", "poses to measure", "14")
+      .option("poses", "N", "poses to measure", "20")
       .option("noise", "SIGMA", "simulated sensor noise [grey levels]")
       .option("seed", "N", "pose selection seed", "7")
       .option("speed", "X", "simulation speed")

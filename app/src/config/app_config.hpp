@@ -64,10 +64,10 @@ struct SimSettings {
   double light_intensity = 1.0;
   std::vector<double> light_dir_B = {-0.3, -0.4, 1.0};
   double placement_noise_m = 0.002;  ///< how carelessly the simulated person places pieces
-  /// True camera pose: eye and target in B [m]. The default looks down from 0.72 m, 0.18 m
+  /// True camera pose: eye and target in B [m]. The default looks down from 0.80 m, 0.08 m
   /// in front of the board centre: steep enough that no square hides behind a king or queen
   /// (docs/vision_perception.md); vision::default_camera_pose() is more oblique.
-  std::vector<double> camera_eye_B = {0.195, 0.015, 0.72};
+  std::vector<double> camera_eye_B = {0.195, 0.115, 0.80};
   std::vector<double> camera_target_B = {0.195, 0.195, 0.0};
 };
 

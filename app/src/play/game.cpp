@@ -553,7 +553,9 @@ class Session {
       }
       if (!inferred) {
         out_ << "I cannot read your move: " << inferred.error().message << "\n";
-        if (++failures >= 3 && sim_camera()) {
+        // A motionless hand still over the board can look stable; only once the simulated
+        // person has finished acting do repeated failures mean the camera cannot read it.
+        if (script_.empty() && ++failures >= 3 && sim_camera()) {
           throw Abort{kPlayFailed, "the camera could not read the simulated person's move 3 times: " +
                                        inferred.error().message};
         }

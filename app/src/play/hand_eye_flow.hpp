@@ -25,9 +25,9 @@ namespace chessarm::app {
 
 struct HandEyeFlowOptions {
   std::string out_path;        ///< where to save the result ("" = do not save)
-  int poses = 14;              ///< poses to measure
+  int poses = 20;              ///< poses to measure
   int tag_id = 100;            ///< calibration tag (not one of the board's)
-  double tag_size_m = 0.06;    ///< black-border side of the calibration tag
+  double tag_size_m = 0.08;    ///< black-border side of the calibration tag
   /// Tag on the tool: a plate held flat in the fingers, centre `tag_offset_m` beyond the TCP
   /// along z_G, printed face toward -z_G (up when the gripper points down).
   double tag_offset_m = 0.01;
