@@ -9,8 +9,8 @@ game:
   confirm: false             # ask the person to confirm each move read by the camera
   opponent: engine           # simulated person: engine | script | stdin
   script: ""                 # moves file for opponent: script (SAN or UCI, one person move each)
-  opponent_skill: 0          # Stockfish Skill Level of the simulated person (0..20)
-  opponent_nodes: 2000       # node budget per move of the simulated person
+  opponent_skill: 20         # Stockfish Skill Level of the simulated person (< 20 is not reproducible)
+  opponent_nodes: 300        # node budget per move of the simulated person (it weakens the person)
   think_frames: 2            # frames the simulated person thinks before reaching for a piece
 engine:
   path: stockfish            # path or name ($PATH, then /usr/games)

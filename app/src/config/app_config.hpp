@@ -26,8 +26,11 @@ struct GameSettings {
   /// Who plays the person's side in simulation: "engine", "script", "stdin".
   std::string opponent = "engine";
   std::string script;                   ///< moves file for opponent "script"
-  int opponent_skill = 0;               ///< Stockfish Skill Level (0..20) of the simulated person
-  int opponent_nodes = 2000;            ///< node limit per move of the simulated person
+  /// Stockfish Skill Level (0..20) of the simulated person. Below 20 Stockfish picks among
+  /// weaker moves with a clock-seeded random generator, so games are not reproducible; the
+  /// default weakens the person with a small node budget instead.
+  int opponent_skill = 20;
+  int opponent_nodes = 300;             ///< node limit per move of the simulated person
   /// Frames the simulated person "thinks" (no hand in view) before reaching for a piece.
   int think_frames = 2;
 };
