@@ -358,6 +358,15 @@ class Session {
       const std::string diff = occupancy_diff(want, view.squares);
       out_ << "board: does not show the " << what << " (" << diff << "); please fix it\n";
       diagnostics_["board_fixes"].push_back(diff);
+      if (attempt >= 2 && person_confirms_board(position, diff)) {
+        // The person, who sees the real board, says it is right: the camera misreads a square
+        // (recorded in the journal). Learn the board's look from this frame and go on.
+        diagnostics_["board_confirmed_by_person"].push_back(diff);
+        eyes_->learn(view, position);
+        reference_ = want;
+        last_view_ = view;
+        return;
+      }
       if (attempt >= 3) throw Abort{kPlayFailed, "the board still does not show the " + what};
       if (world_) {
         const Position fixed = position;
@@ -370,6 +379,25 @@ class Session {
   }
 
   bool sim_camera() const { return cfg_.camera.source.empty(); }
+
+  /// Asks the person whether the board is right although the camera disagrees. The simulated
+  /// person looks at the simulated world; a real one answers on stdin.
+  bool person_confirms_board(const Position& position, const std::string& diff) {
+    out_ << "board: I still read " << diff << ". Is the board right as it is? [y/N] " << std::flush;
+    if (world_ && opponent_) {
+      const auto occ = world_->occupancy();
+      bool same = true;
+      for (int s = 0; s < 64; ++s) {
+        const auto want = position.piece_on(board::Square(s));
+        const auto& got = occ[static_cast<std::size_t>(s)];
+        same = same && want.has_value() == got.has_value() && (!want || *want == *got);
+      }
+      out_ << (same ? "y" : "n") << " (simulated person)\n";
+      return same;
+    }
+    std::string line;
+    return std::getline(in_, line) && !line.empty() && (line[0] == 'y' || line[0] == 'Y');
+  }
 
   // ---------------------------------------------------------------- arm motions
   void move_joints_checked(const Eigen::VectorXd& goal, const std::string& what) {
