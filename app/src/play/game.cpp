@@ -363,7 +363,9 @@ class Session {
         // (recorded in the journal). Learn the board's look from this frame and go on.
         diagnostics_["board_confirmed_by_person"].push_back(diff);
         eyes_->learn(view, position);
-        reference_ = want;
+        // Keep the camera's own reading as the reference: inference scores changes, so a square
+        // misread the same way before and after the person's move costs nothing.
+        reference_ = view.squares;
         last_view_ = view;
         return;
       }
