@@ -10,47 +10,13 @@
 #include <string>
 
 #include "chessarm/board/pgn.hpp"
+#include "cli_capture.hpp"
 #include "commands/commands.hpp"
 
 namespace {
 
-struct Run {
-  int rc = 0;
-  std::string out;
-  std::string err;
-};
-
-std::string drain(FILE* f) {
-  std::string s;
-  std::rewind(f);
-  char buf[4096];
-  size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-  std::fclose(f);
-  return s;
-}
-
-Run run(int (*cmd)(const chessarm::app::Args&), const chessarm::app::Args& args) {
-  std::fflush(stdout);
-  std::fflush(stderr);
-  FILE* out = std::tmpfile();
-  FILE* err = std::tmpfile();
-  const int saved_out = dup(1);
-  const int saved_err = dup(2);
-  dup2(fileno(out), 1);
-  dup2(fileno(err), 2);
-  Run r;
-  r.rc = cmd(args);
-  std::fflush(stdout);
-  std::fflush(stderr);
-  dup2(saved_out, 1);
-  dup2(saved_err, 2);
-  close(saved_out);
-  close(saved_err);
-  r.out = drain(out);
-  r.err = drain(err);
-  return r;
-}
+using chessarm::test::Run;
+using chessarm::test::run;
 
 std::string pgn_file(const char* name) {
   return std::string(CHESSARM_SOURCE_DIR) + "/assets/testdata/pgn/" + name;

@@ -11,65 +11,13 @@
 #include <string>
 
 #include "cli/args.hpp"
+#include "cli_capture.hpp"
 #include "commands/commands.hpp"
 
 namespace {
 
-struct Run {
-  int rc = 0;
-  std::string out;
-  std::string err;
-};
-
-std::string drain(FILE* f) {
-  std::string s;
-  std::rewind(f);
-  char buf[4096];
-  size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-  std::fclose(f);
-  return s;
-}
-
-// Runs `cmd` with stdout/stderr captured; restores them also when `cmd` throws (usage errors
-// propagate to the caller, as they do to main()).
-Run run(int (*cmd)(const chessarm::app::Args&), const chessarm::app::Args& args) {
-  std::fflush(stdout);
-  std::fflush(stderr);
-  struct Capture {
-    FILE* out = std::tmpfile();
-    FILE* err = std::tmpfile();
-    int saved_out = dup(1);
-    int saved_err = dup(2);
-    Capture() {
-      dup2(fileno(out), 1);
-      dup2(fileno(err), 2);
-    }
-    void restore() {
-      if (saved_out < 0) return;
-      std::fflush(stdout);
-      std::fflush(stderr);
-      dup2(saved_out, 1);
-      dup2(saved_err, 2);
-      close(saved_out);
-      close(saved_err);
-      saved_out = saved_err = -1;
-    }
-    ~Capture() {
-      if (saved_out >= 0) {
-        restore();
-        std::fclose(out);
-        std::fclose(err);
-      }
-    }
-  } capture;
-  Run r;
-  r.rc = cmd(args);
-  capture.restore();
-  r.out = drain(capture.out);
-  r.err = drain(capture.err);
-  return r;
-}
+using chessarm::test::Run;
+using chessarm::test::run;
 
 std::filesystem::path scratch(const std::string& name) {
   const auto p = std::filesystem::temp_directory_path() / ("chessarm_render_cli_" + name);
