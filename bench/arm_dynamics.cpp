@@ -20,6 +20,7 @@
 
 #include "chessarm/arm/dynamics.hpp"
 #include "chessarm/arm/generated/ar4_mk3.hpp"
+#include "chessarm/arm/generated/ar4_mk3_base.hpp"
 #include "chessarm/arm/generated/ar4_mk3_libm.hpp"
 #include "chessarm/arm/kinematics.hpp"
 #include "dynamics_kdl.hpp"
@@ -83,6 +84,19 @@ void BM_ID_Generated(benchmark::State& st) {
   for (auto _ : st) {
     const State& s = S[k++ & (kPool - 1)];
     G::inverse_dynamics(s.q, s.qd, s.qdd, tau);
+    benchmark::DoNotOptimize(tau);
+    benchmark::ClobberMemory();
+  }
+}
+
+// The same generated code without the x86-64-v3 clones: baseline x86-64 (SSE2, no FMA) only.
+void BM_ID_Generated_baseline(benchmark::State& st) {
+  const auto& S = states();
+  std::size_t k = 0;
+  double tau[6];
+  for (auto _ : st) {
+    const State& s = S[k++ & (kPool - 1)];
+    chessarm::arm::generated::ar4_mk3_base::inverse_dynamics(s.q, s.qd, s.qdd, tau);
     benchmark::DoNotOptimize(tau);
     benchmark::ClobberMemory();
   }
@@ -227,6 +241,7 @@ void BM_FK_KDL(benchmark::State& st) {
 
 BENCHMARK(BM_Trig_6sincos);
 BENCHMARK(BM_ID_Generated);
+BENCHMARK(BM_ID_Generated_baseline);
 BENCHMARK(BM_ID_Generated_libm);
 BENCHMARK(BM_ID_Recursive);
 BENCHMARK(BM_ID_KDL);
@@ -250,18 +265,24 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (aggregate && r.aggregate_name != "median") continue;
       std::string base = name.substr(0, name.find('/'));
       base = base.substr(0, base.find("_median"));
-      if (aggregate || times_.count(base) == 0) times_[base] = r.GetAdjustedRealTime();
+      if (aggregate || times_.count(base) == 0) {
+        times_[base] = r.GetAdjustedRealTime();
+        cpu_[base] = r.GetAdjustedCPUTime();
+      }
     }
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
     const auto ratio = [&](const char* a, const char* b) {
-      if (times_.count(a) && times_.count(b) && times_[b] > 0) {
-        std::printf("  %-20s / %-20s = %6.2fx\n", a, b, times_[a] / times_[b]);
+      if (times_.count(a) && times_.count(b) && times_[b] > 0 && cpu_[b] > 0) {
+        std::printf("  %-24s / %-24s = %6.2fx real, %6.2fx CPU\n", a, b, times_[a] / times_[b],
+                    cpu_[a] / cpu_[b]);
       }
     };
-    std::printf("\nRatios (same run, real time):\n");
+    std::printf("\nRatios (same run; real time and CPU time):\n");
     ratio("BM_ID_KDL", "BM_ID_Generated");
+    ratio("BM_ID_KDL", "BM_ID_Generated_baseline");
+    ratio("BM_ID_Generated_baseline", "BM_ID_Generated");
     ratio("BM_ID_Generated_libm", "BM_ID_Generated");
     ratio("BM_ID_KDL", "BM_ID_Generated_libm");
     ratio("BM_ID_Recursive", "BM_ID_Generated");
@@ -275,7 +296,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
 
  private:
-  std::map<std::string, double> times_;
+  std::map<std::string, double> times_, cpu_;
 };
 
 }  // namespace

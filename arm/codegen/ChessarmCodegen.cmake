@@ -16,12 +16,16 @@ target_link_libraries(chessarm_codegen PRIVATE chessarm_arm_codegen)
 chessarm_target_flags(chessarm_codegen)
 
 # chessarm_generate_dynamics(<out_cpp_var> NAMESPACE <ns> (ROBOT <ar4-mkN> | URDF <file>
-#     [BASE <link>] [TIP <link>]) (HEADER_INCLUDE <path> | OUT_HPP_VAR <var>) [LIBM_TRIG])
+#     [BASE <link>] [TIP <link>]) (HEADER_INCLUDE <path> | OUT_HPP_VAR <var>) [LIBM_TRIG]
+#     [NO_CLONES])
 # Adds the custom command that runs chessarm_codegen at build time and returns the generated
 # .cpp (and with OUT_HPP_VAR the generated header) under <build>/generated/. Call it in the
 # directory of the target that compiles the result (CMake's rule for custom-command outputs).
+# The generated .cpp is compiled with -ffp-contract=fast (the project builds ISO C++, where GCC
+# does not contract): only the x86-64-v3 clones have FMA instructions to contract into, the
+# baseline code is unchanged; the 1e-12 tests against the recursive code cover both.
 function(chessarm_generate_dynamics out_var)
-  cmake_parse_arguments(ARG "LIBM_TRIG" "NAMESPACE;ROBOT;URDF;BASE;TIP;HEADER_INCLUDE;OUT_HPP_VAR" ""
+  cmake_parse_arguments(ARG "LIBM_TRIG;NO_CLONES" "NAMESPACE;ROBOT;URDF;BASE;TIP;HEADER_INCLUDE;OUT_HPP_VAR" ""
                         ${ARGN})
   set(dir ${PROJECT_BINARY_DIR}/generated/chessarm/arm/generated)
   set(cpp ${dir}/${ARG_NAMESPACE}.cpp)
@@ -42,6 +46,9 @@ function(chessarm_generate_dynamics out_var)
   if(ARG_LIBM_TRIG)
     list(APPEND args --libm-trig)
   endif()
+  if(ARG_NO_CLONES)
+    list(APPEND args --no-clones)
+  endif()
   set(outputs ${cpp})
   if(ARG_HEADER_INCLUDE)
     list(APPEND args --header-include ${ARG_HEADER_INCLUDE})
@@ -57,6 +64,9 @@ function(chessarm_generate_dynamics out_var)
     DEPENDS ${depends}
     COMMENT "chessarm_codegen: generating ${ARG_NAMESPACE} dynamics"
     VERBATIM)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    set_source_files_properties(${cpp} PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+  endif()
   set(${out_var} ${cpp} PARENT_SCOPE)
 endfunction()
 

@@ -4,11 +4,13 @@
 //
 //   chessarm_codegen (--robot ar4-mk3 | --urdf FILE [--base LINK] [--tip LINK])
 //                    --namespace NAME --out-cpp FILE [--out-hpp FILE] [--header-include PATH]
-//                    [--gravity GX,GY,GZ] [--libm-trig] [--stats]
+//                    [--gravity GX,GY,GZ] [--libm-trig] [--no-clones] [--stats]
 //
 // --out-hpp writes a self-contained header; without it the .cpp includes --header-include (a
 // committed, documented header such as chessarm/arm/generated/ar4_mk3.hpp). --libm-trig uses
-// std::sin/std::cos instead of the generated fused_sincos (to measure what trig costs). Files are only
+// std::sin/std::cos instead of the generated fused_sincos (to measure what trig costs);
+// --no-clones leaves out the x86-64-v3 (AVX2 + FMA) clones with runtime dispatch, so the code
+// is baseline x86-64 only (to measure what FMA gives). Files are only
 // rewritten when their content changes, so an unchanged model does not trigger a recompile.
 // Exit codes: 0 ok, 1 failed to write, 2 bad arguments or invalid robot description.
 
@@ -53,6 +55,7 @@ int main(int argc, char** argv) {
   std::string robot, urdf, base, tip, ns, out_cpp, out_hpp, header_include, gravity;
   bool stats = false;
   bool libm_trig = false;
+  bool no_clones = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> std::string {
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
     else if (a == "--gravity") gravity = value();
     else if (a == "--stats") stats = true;
     else if (a == "--libm-trig") libm_trig = true;
+    else if (a == "--no-clones") no_clones = true;
     else usage_error("unknown argument '" + a + "'");
   }
   if (robot.empty() == urdf.empty()) usage_error("give exactly one of --robot or --urdf");
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
     codegen::GenerateOptions options;
     options.name_space = ns;
     options.fast_trig = !libm_trig;
+    options.simd_clones = !no_clones;
     if (!gravity.empty()) {
       double g[3];
       char tail = 0;

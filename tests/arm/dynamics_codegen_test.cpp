@@ -151,6 +151,29 @@ TEST_CASE("Codegen graph: emitted statements name every live node once") {
   CHECK(codegen::literal(2.0) == "2.0");
 }
 
+TEST_CASE("Codegen graph: sin/cos of inputs come from one batched call, padded to pairs") {
+  Graph g;
+  ScopedGraph scope(g);
+  const Sym a = Sym::input("q[0]"), b = Sym::input("q[1]"), c = Sym::input("q[2]");
+  // Slots in the order the trig nodes were created.
+  const Sym sa = codegen::sin(a);
+  const Sym cc = codegen::cos(c);
+  const Sym ca = codegen::cos(a);
+  const Sym sb = codegen::sin(b);
+  const Sym e = sa * cc + ca + sb;
+  const Sym f = codegen::sin(e);  // of a computed value: stays a per-pair call
+  const std::string body =
+      codegen::emit_body(g, {{"out[0]", (e + f).id}}, "  ", "one_sincos", "batch");
+  CHECK(body.find("const double sc_x[4] = {q[0], q[2], q[1], 0.0};") != std::string::npos);
+  CHECK(body.find("batch<2>(sc_x, sc_s, sc_c);") != std::string::npos);
+  CHECK(body.find("sc_s[0] * sc_c[1]") != std::string::npos);
+  CHECK(body.find("sc_c[0] + t0") != std::string::npos);
+  CHECK(body.find("std::sin(t") != std::string::npos);
+  CHECK(body.find("one_sincos") == std::string::npos);  // no cos(e) is live: no pair to fuse
+  CHECK(body.find("std::sin(q") == std::string::npos);
+  CHECK(body.find("std::cos(q") == std::string::npos);
+}
+
 TEST_CASE("Codegen trace: the graph evaluates to the double instantiation of the recursion") {
   const RobotModel m = arm7();
   const Dynamics dyn(m);

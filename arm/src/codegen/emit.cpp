@@ -16,7 +16,8 @@ std::string literal(double v) {
 }
 
 std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
-                      const std::string& indent, const std::string& sincos_fn) {
+                      const std::string& indent, const std::string& sincos_fn,
+                      const std::string& batch_sincos_fn) {
   const auto n_nodes = static_cast<std::size_t>(graph.size());
   std::vector<char> live(n_nodes, 0);
   std::vector<int> stack;
@@ -52,10 +53,40 @@ std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
   std::string body;
   int temp = 0;
   const auto ref = [&](int id) -> const std::string& { return name[static_cast<std::size_t>(id)]; };
+  if (!batch_sincos_fn.empty()) {
+    // Every live sin/cos of an input (in a trace: of a joint angle) comes from one batched
+    // call at the top of the body; its slot k holds sin and cos of the k-th distinct argument.
+    std::vector<int> args;
+    std::unordered_map<int, int> slot;
+    for (std::size_t i = 0; i < n_nodes; ++i) {
+      if (!live[i]) continue;
+      const Node& n = graph.node(static_cast<int>(i));
+      if ((n.op != Op::kSin && n.op != Op::kCos) || graph.node(n.a).op != Op::kInput) continue;
+      auto [it, fresh] = slot.emplace(n.a, static_cast<int>(args.size()));
+      if (fresh) args.push_back(n.a);
+      name[i] = std::string(n.op == Op::kSin ? "sc_s[" : "sc_c[") + std::to_string(it->second) +
+                "]";
+    }
+    if (!args.empty()) {
+      const std::size_t padded = (args.size() + 1) / 2 * 2;  // whole pairs
+      const std::string len = std::to_string(padded);
+      body += indent + "const double sc_x[" + len + "] = {";
+      for (std::size_t k = 0; k < padded; ++k) {
+        if (k > 0) body += ", ";
+        body += k < args.size() ? graph.input_names()[static_cast<std::size_t>(
+                                      graph.node(args[k]).input)]
+                                : std::string("0.0");
+      }
+      body += "};\n";
+      body += indent + "double sc_s[" + len + "], sc_c[" + len + "];\n";
+      body += indent + batch_sincos_fn + "<" + std::to_string(padded / 2) +
+              ">(sc_x, sc_s, sc_c);\n";
+    }
+  }
   for (std::size_t i = 0; i < n_nodes; ++i) {
     if (!live[i]) continue;
     const Node& n = graph.node(static_cast<int>(i));
-    if (!name[i].empty()) continue;  // the second half of a fused sin/cos pair
+    if (!name[i].empty()) continue;  // the second half of a fused sin/cos pair, or batched
     if (partner[i] >= 0) {
       const auto j = static_cast<std::size_t>(partner[i]);
       const std::size_t si = n.op == Op::kSin ? i : j;

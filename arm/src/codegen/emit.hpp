@@ -20,8 +20,13 @@ struct Output {
 /// with 17 significant digits, so the emitted code evaluates exactly what the graph holds.
 /// With a non-empty `sincos_fn`, a live sin/cos pair of one argument is emitted as one call
 /// `sincos_fn(arg, &s, &c);` instead (the generated files define it, see generate.cpp).
+/// With a non-empty `batch_sincos_fn`, all live sin/cos of *inputs* (the joint angles) come
+/// first from one call `batch_sincos_fn<P>(sc_x, sc_s, sc_c);` over P pairs of arguments
+/// (the argument list padded with 0.0 to an even length), so the generated file can evaluate
+/// them two at a time in SIMD lanes; sin/cos of computed values still use `sincos_fn`.
 std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
-                      const std::string& indent = "  ", const std::string& sincos_fn = "");
+                      const std::string& indent = "  ", const std::string& sincos_fn = "",
+                      const std::string& batch_sincos_fn = "");
 
 /// A double literal that round-trips (`%.17g`, always with a '.' or exponent).
 std::string literal(double v);

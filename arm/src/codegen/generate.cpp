@@ -24,9 +24,43 @@ std::vector<Output> outputs(const std::string& name, const std::vector<Sym>& v) 
 // The sin/cos used by generated code: Cody & Waite's argument reduction by pi/2 in three parts
 // (W. J. Cody, W. Waite, "Software Manual for the Elementary Functions", 1980, ch. 8; the parts
 // have 33 significant bits, so k * part is exact for |k| < 2^20) and the Taylor series of sin
-// (to x^17) and cos (to x^16) on [-pi/4, pi/4], whose truncation error there is < 1e-17.
-// Coefficients are (-1)^n / n! rounded to double. Arguments with |x| >= 1e5 (or NaN) go to libm.
+// (to x^15) and cos (to x^16) on [-pi/4, pi/4], whose truncation errors there are 4.6e-17 and
+// 2e-18 (the first omitted terms, (pi/4)^17/17! and (pi/4)^18/18!), below half an ulp of the
+// results (>= 0.707 where they are largest). Coefficients are (-1)^n / n! rounded to double;
+// the polynomials are evaluated by Estrin's scheme (Knuth, TAOCP vol. 2, 4.6.4) for a short
+// dependency chain. The quadrant k comes from the low mantissa bits of x * 2/pi + 1.5 * 2^52
+// (= k mod 2^51), with no double -> integer conversion and no branch, so the same template
+// runs on doubles and on two-lane SIMD vectors. Arguments with |x| >= 1e5 (or NaN) go to libm.
 const char* kSincosHelper = R"(namespace {
+
+template <class V, class U>  // V: double or a 2 x double vector, U: the same-size uint64 type
+inline void sincos_reduced(V x, V* s, V* c) noexcept {
+  const V t = x * 0.6366197723675814 + 6755399441055744.0;  // + 1.5 * 2^52: round to integer
+  const V k = t - 6755399441055744.0;
+  const V r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) -
+              k * 2.0222662487959506e-21;
+  const V z = r * r;
+  const V z2 = z * z;
+  const V z4 = z2 * z2;
+  const V ps = ((-0.16666666666666666 + 0.008333333333333333 * z) +
+                z2 * (-0.0001984126984126984 + 2.7557319223985893e-06 * z)) +
+               z4 * ((-2.505210838544172e-08 + 1.6059043836821613e-10 * z) +
+                     z2 * -7.647163731819816e-13);
+  const V pc = ((0.041666666666666664 - 0.001388888888888889 * z) +
+                z2 * (2.48015873015873e-05 - 2.755731922398589e-07 * z)) +
+               z4 * ((2.08767569878681e-09 - 1.1470745597729725e-11 * z) +
+                     z2 * 4.779477332387385e-14);
+  const V sp = r + (r * z) * ps;
+  const V cp = (1.0 - 0.5 * z) + z2 * pc;
+  // Quadrant k mod 4: swap sin/cos for odd k, then flip the sign bits: sin negative for
+  // k = 2, 3; cos negative for k = 1, 2.
+  const U ki = std::bit_cast<U>(t);
+  const U swap = 0 - (ki & 1);
+  const U bs = std::bit_cast<U>(sp);
+  const U bc = std::bit_cast<U>(cp);
+  *s = std::bit_cast<V>(((bc & swap) | (bs & ~swap)) ^ ((ki & 2) << 62));
+  *c = std::bit_cast<V>(((bs & swap) | (bc & ~swap)) ^ (((ki + 1) & 2) << 62));
+}
 
 inline void fused_sincos(double x, double* s, double* c) noexcept {
   if (!(std::fabs(x) < 1.0e5)) {
@@ -34,40 +68,32 @@ inline void fused_sincos(double x, double* s, double* c) noexcept {
     *c = std::cos(x);
     return;
   }
-  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: round to nearest integer
-  const double k = (x * 0.6366197723675814 + kShift) - kShift;
-  const double r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) -
-                   k * 2.0222662487959506e-21;
-  const double z = r * r;
-  const double sp =
-      r + r * z *
-              (-0.16666666666666666 +
-               z * (0.008333333333333333 +
-                    z * (-0.0001984126984126984 +
-                         z * (2.7557319223985893e-06 +
-                              z * (-2.505210838544172e-08 +
-                                   z * (1.6059043836821613e-10 +
-                                        z * (-7.647163731819816e-13 +
-                                             z * 2.8114572543455206e-15)))))));
-  const double cp =
-      1.0 - 0.5 * z +
-      z * z *
-          (0.041666666666666664 +
-           z * (-0.001388888888888889 +
-                z * (2.48015873015873e-05 +
-                     z * (-2.755731922398589e-07 +
-                          z * (2.08767569878681e-09 +
-                               z * (-1.1470745597729725e-11 + z * 4.779477332387385e-14))))));
-  // Quadrant k mod 4 without branches (random angles would mispredict): swap sin/cos for odd
-  // k, then flip the sign bits: sin negative for k = 2, 3; cos negative for k = 1, 2.
-  const auto ki = static_cast<std::uint64_t>(static_cast<long long>(k));
-  const std::uint64_t swap = 0 - (ki & 1);
-  const std::uint64_t bs = std::bit_cast<std::uint64_t>(sp);
-  const std::uint64_t bc = std::bit_cast<std::uint64_t>(cp);
-  const std::uint64_t s_bits = ((bc & swap) | (bs & ~swap)) ^ ((ki & 2) << 62);
-  const std::uint64_t c_bits = ((bs & swap) | (bc & ~swap)) ^ (((ki + 1) & 2) << 62);
-  *s = std::bit_cast<double>(s_bits);
-  *c = std::bit_cast<double>(c_bits);
+  sincos_reduced<double, std::uint64_t>(x, s, c);
+}
+
+// All sin/cos of the joint angles at once, two angles per 128-bit SIMD register (SSE2 on
+// x86-64, NEON on AArch64; GCC/Clang vector extensions). Lane by lane the same operations as
+// fused_sincos, so both give identical results.
+template <int kPairs>
+inline void batch_sincos(const double* x, double* s, double* c) noexcept {
+  bool fast = true;
+  for (int i = 0; i < 2 * kPairs; ++i) fast = fast & (std::fabs(x[i]) < 1.0e5);
+#if defined(__GNUC__)
+  if (fast) {
+    typedef double v2d __attribute__((vector_size(16)));
+    typedef std::uint64_t v2u __attribute__((vector_size(16)));
+    for (int p = 0; p < kPairs; ++p) {
+      v2d xv, sv, cv;
+      std::memcpy(&xv, x + 2 * p, sizeof xv);
+      sincos_reduced<v2d, v2u>(xv, &sv, &cv);
+      std::memcpy(s + 2 * p, &sv, sizeof sv);
+      std::memcpy(c + 2 * p, &cv, sizeof cv);
+    }
+    return;
+  }
+#endif
+  (void)fast;
+  for (int i = 0; i < 2 * kPairs; ++i) fused_sincos(x[i], &s[i], &c[i]);
 }
 
 }  // namespace
@@ -85,7 +111,8 @@ GeneratedFunction make(const Graph& g, std::string name, std::string params,
   f.ops = g.count(roots);
   f.doc = std::move(doc);
   for (const auto& p : used_params) f.body += "  (void)" + p + ";\n";
-  f.body += emit_body(g, outs, "  ", fast_trig ? "fused_sincos" : "");
+  f.body += emit_body(g, outs, "  ", fast_trig ? "fused_sincos" : "",
+                      fast_trig ? "batch_sincos" : "");
   return f;
 }
 
@@ -212,7 +239,7 @@ std::string GeneratedCode::source(const std::string& header_include) const {
   s += "// Generated by chessarm_codegen from " + options.source_description +
        ". Do not edit.\n";
   s += "// Straight-line code traced from arm/src/dynamics_impl.hpp (docs/arm_dynamics.md).\n";
-  s += "#include \"" + header_include + "\"\n\n#include <bit>\n#include <cmath>\n#include <cstdint>\n\n";
+  s += "#include \"" + header_include + "\"\n\n#include <bit>\n#include <cmath>\n#include <cstdint>\n#include <cstring>\n\n";
   s += "namespace chessarm::arm::generated::" + options.name_space + " {\n\n";
   s += "static_assert(kDof == " + std::to_string(dof) +
        ", \"header and generated code disagree on the number of joints\");\n";
@@ -221,9 +248,19 @@ std::string GeneratedCode::source(const std::string& header_include) const {
          literal(options.g_R(k)) + ", \"header and generated code disagree on gravity\");\n";
   }
   s += "\n";
+  std::string attr;
+  if (options.simd_clones) {
+    s += "// Runtime dispatch between baseline x86-64 and x86-64-v3 (AVX2 + FMA) code (GCC ifunc).\n"
+         "#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && "
+         "defined(__ELF__) && \\\n    !defined(CHESSARM_GENERATED_NO_CLONES)\n"
+         "#define CHESSARM_GENERATED_CLONES __attribute__((target_clones(\"arch=x86-64-v3\", "
+         "\"default\")))\n"
+         "#else\n#define CHESSARM_GENERATED_CLONES\n#endif\n\n";
+    attr = "CHESSARM_GENERATED_CLONES ";
+  }
   if (options.fast_trig) s += kSincosHelper;
   for (const auto& f : functions) {
-    s += "// " + ops_text(f.ops) + "\n" + f.declaration + " {\n" + f.body + "}\n\n";
+    s += "// " + ops_text(f.ops) + "\n" + attr + f.declaration + " {\n" + f.body + "}\n\n";
   }
   s += "}  // namespace chessarm::arm::generated::" + options.name_space + "\n";
   return s;

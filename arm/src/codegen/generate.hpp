@@ -24,6 +24,13 @@ struct GenerateOptions {
   /// reduction + Taylor polynomials, ~1 ulp, libm fallback for |x| >= 1e5); false: std::sin
   /// and std::cos (for measuring what the trig costs).
   bool fast_trig = true;
+  /// true: with GCC on x86-64 ELF, every function is compiled twice, for baseline x86-64 and
+  /// for x86-64-v3 (AVX2 + FMA), and the dynamic loader picks the variant the CPU supports
+  /// (GCC `target_clones`, an ifunc); the build compiles generated files with
+  /// -ffp-contract=fast so the v3 variant uses fused multiply-adds. Plain doubles only, no
+  /// Eigen, so this does not touch the -march ABI problem of docs/team.md. false: baseline
+  /// only. Define CHESSARM_GENERATED_NO_CLONES when compiling to switch it off there.
+  bool simd_clones = true;
 };
 
 struct GeneratedFunction {
