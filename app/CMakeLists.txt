@@ -28,6 +28,11 @@ add_library(chessarm_app STATIC
   src/play/show.cpp
   src/play/game.cpp
   src/commands/play.cpp
+  src/commands/soak.cpp
+  src/soak/motion_log.cpp
+  src/soak/checks.cpp
+  src/soak/process.cpp
+  src/soak/soak.cpp
   src/commands/calibrate_hand_eye.cpp
 )
 target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

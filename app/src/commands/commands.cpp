@@ -7,6 +7,7 @@ namespace chessarm::app {
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"play", "play a game against the arm (simulated by default)", run_play},
+      {"soak", "fault soak: N simulated games with injected faults and kill -9, checked", run_soak},
       {"version", "print the chessarm version", run_version},
       {"perft", "count legal move tree nodes (move generator check and speed)", run_perft},
       {"pgn", "parse PGN files and re-emit them in export format (--check: report only)",

@@ -21,6 +21,7 @@ const std::vector<Command>& commands();
 
 int run_version(const Args& args);
 int run_play(const Args& args);
+int run_soak(const Args& args);
 int run_calibrate_hand_eye(const Args& args);
 int run_perft(const Args& args);
 int run_pgn(const Args& args);

@@ -42,9 +42,11 @@ void fsync_dir(const fs::path& dir) {
 }
 
 nlohmann::json to_json(const JournalEntry& e) {
-  return {{"ply", e.ply},          {"uci", e.uci},         {"san", e.san},
-          {"fen_after", e.fen_after}, {"by", e.by},        {"timings", e.timings},
-          {"diagnostics", e.diagnostics}};
+  nlohmann::json j = {{"ply", e.ply},          {"uci", e.uci},         {"san", e.san},
+                      {"fen_after", e.fen_after}, {"by", e.by},        {"timings", e.timings},
+                      {"diagnostics", e.diagnostics}};
+  if (!e.sim_truth.is_null()) j["sim_truth"] = e.sim_truth;
+  return j;
 }
 
 Expected<JournalEntry, RecordError> from_json(const nlohmann::json& j, int line) {
@@ -57,6 +59,7 @@ Expected<JournalEntry, RecordError> from_json(const nlohmann::json& j, int line)
     e.by = j.at("by").get<std::string>();
     e.timings = j.value("timings", nlohmann::json::object());
     e.diagnostics = j.value("diagnostics", nlohmann::json::object());
+    e.sim_truth = j.value("sim_truth", nlohmann::json());
     return e;
   } catch (const nlohmann::json::exception& ex) {
     return fail(Code::kCorrupt, std::string(kJournal) + " line " + std::to_string(line) + ": " +

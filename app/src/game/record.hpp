@@ -34,6 +34,10 @@ struct JournalEntry {
   std::string by;              ///< "person" or "arm"
   nlohmann::json timings;      ///< seconds: {"think_s", "plan_s", "arm_s", "vision_s", ...}
   nlohmann::json diagnostics;  ///< arm and vision details (clearance, tags used, margins, ...)
+  /// Simulation only: what really happened in the simulated world (the person's true move, the
+  /// true board after the ply, frames with the hand in view). Written for `chessarm soak`'s
+  /// independent checks; never read by the program's decisions. Null on hardware.
+  nlohmann::json sim_truth;
 };
 
 /// Set-up of a game: enough to restart the same game.

@@ -29,6 +29,7 @@
 #include "play/hand_eye_flow.hpp"
 #include "play/opponent.hpp"
 #include "play/show.hpp"
+#include "soak/motion_log.hpp"
 
 namespace chessarm::app {
 namespace {
@@ -140,6 +141,7 @@ class Session {
       if (auto s = record_->write_pgn(pgn_text("*")); !s) throw Abort{kPlayFailed, s.error().message};
     }
     person_ = record_->setup().person_color == "white" ? Color::kWhite : Color::kBlack;
+    motion_log_ = std::make_unique<MotionLog>(record_->dir());
     pcfg_.tray_occupancy.assign(pcfg_.board.tray_slots_B.size(), std::nullopt);
     pcfg_.reserve_available.assign(pcfg_.board.reserve_slots.size(), true);
     restore_tray();
@@ -409,6 +411,10 @@ class Session {
       auto traj = planner::plan_joint_motion(pcfg_, game_.position(), *q, goal);
       if (!traj) throw Abort{kPlayFailed, "arm motion " + what + ": " + traj.error().message};
       if (traj->points.size() < 2) return;
+      planner::MovePlan one;
+      one.steps.push_back({planner::PlanStep::Kind::kMotion, "joint motion " + what, *traj, 0.0,
+                           false, 0.0, false});
+      log_motion("joint", "joint motion " + what, game_.position(), "", *q, one, -1, 0);
       auto r = arm_->stream(*traj);
       if (r) return;
       out_ << "arm: motion " << what << " failed: " << r.error().message << "\n";
@@ -457,6 +463,8 @@ class Session {
       if (!q_now) throw Abort{kPlayFailed, "arm: " + q_now.error().message};
       auto resumed = planner::resume_plan(pcfg_, position, plan, q_start, done, *q_now);
       if (!resumed) throw Abort{kPlayFailed, "cannot continue the move: " + resumed.error().message};
+      log_motion("resume", "continuation after: " + st.error().message, position, motion_move_uci_,
+                 *q_now, *resumed, motion_seq_, static_cast<int>(done));
       std::vector<int> idx;
       if (resumed->steps.size() > plan.steps.size() - done) idx.push_back(-1);
       for (std::size_t i = done; i < plan.steps.size(); ++i) idx.push_back(static_cast<int>(i));
@@ -487,6 +495,7 @@ class Session {
       const int ply = static_cast<int>(game_.moves().size()) + 1;
       diagnostics_ = nlohmann::json::object();
       timings_ = nlohmann::json::object();
+      sim_truth_ = nlohmann::json::object();
       std::optional<std::string> ended;
       if (game_.position().side_to_move() == person_) {
         ended = person_turn(ply);
@@ -557,9 +566,11 @@ class Session {
     // Watch until a stable view differs from the reference, then infer.
     int failures = 0;
     const int budget = sim_camera() ? 60 : 1000000;
+    const long frames_at_start = eyes_->frames();
     for (int waited = 0;;) {
       auto view = eyes_->wait_stable(budget, [&](int) {
         world_tick();
+        if (world_ && world_->hand_in_view()) sim_truth_["hand_frames"] = sim_truth_.value("hand_frames", 0) + 1;
         if (covered_tag_ && world_ && !world_->hand_in_view()) {
           const auto& tag = pcfg_.board.tags.front();
           vision::Occluder o;
@@ -593,6 +604,7 @@ class Session {
       }
       Move m = inferred->move;
       if (cfg_.game.confirm) m = confirm(before, m, truth);
+      if (truth) sim_truth_["person_played"] = board::to_uci(truth->move);
       if (truth && !(truth->move == m)) {
         // Only the simulation can know: vision accepted a wrong move. Never continue on it.
         throw Abort{kPlayFailed, "vision read " + board::to_uci(m) + " but the simulated person played " +
@@ -603,7 +615,8 @@ class Session {
                                 {"tags_used", view->pose.tags_used.size()},
                                 {"pose_reused", view->pose_reused},
                                 {"rms_px", view->pose.rms_error_px},
-                                {"frames", eyes_->frames()}};
+                                {"frames", eyes_->frames()},
+                                {"frames_watched", eyes_->frames() - frames_at_start}};
       if (covered_tag_ && world_) {
         world_->set_occluder(std::nullopt);
         covered_tag_ = false;
@@ -746,7 +759,9 @@ class Session {
       }
     }
 
-    // Stream.
+    // Stream (the plan goes to the motion log first: what is streamed is on disk).
+    motion_move_uci_ = r.uci;
+    motion_seq_ = log_motion("move", "arm plays " + r.san, before, r.uci, *q, *plan, -1, 0);
     const auto t_exec = Clock::now();
     double stream_s = 0;
     execute(*plan, *q, before, diagnostics_, stream_s);
@@ -802,6 +817,30 @@ class Session {
   }
 
   // ---------------------------------------------------------------- record
+  /// Writes a plan to the motion log before it is streamed (soak/motion_log.hpp); returns its
+  /// file number.
+  int log_motion(const std::string& kind, const std::string& what, const Position& position,
+                 const std::string& move_uci, const Eigen::VectorXd& q_start,
+                 const planner::MovePlan& plan, int original, int done) {
+    MotionRecord m;
+    m.ply = static_cast<int>(game_.moves().size()) + (kind == "joint" ? 0 : 1);
+    m.kind = kind;
+    m.what = what;
+    m.fen = position.to_fen();
+    m.move_uci = move_uci;
+    m.q_start = q_start;
+    m.X_RB = pcfg_.X_RB.matrix();
+    m.tray = pcfg_.tray_occupancy;
+    m.reserve = pcfg_.reserve_available;
+    m.plan = plan;
+    m.original = original;
+    m.done = done;
+    std::string error;
+    const int seq = motion_log_->write(std::move(m), &error);
+    if (seq < 0) throw Abort{kPlayFailed, "cannot save the motion log: " + error};
+    return seq;
+  }
+
   std::string pgn_text(const std::string& result) const {
     board::PgnGame pg;
     pg.set_tag("Event", "chessarm game");
@@ -833,6 +872,13 @@ class Session {
     e.by = by;
     e.timings = timings_;
     e.diagnostics = diagnostics_;
+    if (world_) {
+      e.sim_truth = sim_truth_;
+      e.sim_truth["label"] = "simulation ground truth, not used by the program";
+      std::string occ;
+      for (const auto& pc : world_->occupancy()) occ += pc ? pc->to_char() : '.';
+      e.sim_truth["board"] = occ;  // a1, b1, ..., h8: what really stands on each square
+    }
     if (auto s = record_->append(e, pgn_text("*")); !s) {
       throw Abort{kPlayFailed, "cannot save the game record: " + s.error().message};
     }
@@ -888,6 +934,10 @@ class Session {
   std::deque<std::function<void()>> script_;
   nlohmann::json diagnostics_;
   nlohmann::json timings_;
+  nlohmann::json sim_truth_;  ///< simulation ground truth of the ply (journal only)
+  std::unique_ptr<MotionLog> motion_log_;
+  std::string motion_move_uci_;  ///< the move being executed (for "resume" motion records)
+  int motion_seq_ = -1;          ///< its "move" motion record
   std::string resign_result_;
   int low_scores_ = 0;
   bool covered_tag_ = false;
