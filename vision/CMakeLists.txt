@@ -3,6 +3,7 @@
 chessarm_add_module(vision
   SOURCES
     src/camera_model.cpp
+    src/opencv_yaml.cpp
     src/scene.cpp
     src/solids.cpp
     src/renderer.cpp
@@ -17,5 +18,5 @@ chessarm_add_module(vision
     src/replay.cpp
     src/accuracy.cpp
   PUBLIC_DEPS chessarm::board chessarm::common Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE_DEPS apriltag::apriltag apriltag::apriltag-utils
+  PRIVATE_DEPS apriltag::apriltag apriltag::apriltag-utils yaml-cpp
 )

@@ -182,6 +182,33 @@ TEST_CASE("CameraModel: load reports the file and the problem") {
     CHECK(r.error().message == "camera file " + path + ": camera.fx = 0: must be finite and > 0");
     std::filesystem::remove(path);
   }
+  SUBCASE("input on which OpenCV 4.6's own YAML parser never returns") {
+    // Found by fuzz/fuzz_camera.cpp (a CI timeout); the loader must answer with what is wrong.
+    const std::string path = temp_path("hang.yaml");
+    for (const char* text : {"%YAML:1.0\n---\n   rows: 1\n----a: !e 3]\n",
+                             "%YAML:1.0\n rows: 1\n- --\n"}) {
+      write_file(path, text);
+      const auto r = CameraModel::load(path);
+      REQUIRE_FALSE(r.has_value());
+      CHECK(r.error().code == CameraErrorCode::kMissingField);
+      CHECK(r.error().message == "camera file " + path + ": missing key 'image_width'");
+    }
+    std::filesystem::remove(path);
+  }
+  SUBCASE("a declared size that does not match the data") {
+    const std::string path = temp_path("count.yaml");
+    write_file(path,
+               "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+               "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+               "   data: [ 500., 0., 320., 0., 500., 240., 0., 0. ]\n"
+               "distortion_coefficients: [ 0., 0., 0., 0., 0. ]\n");
+    const auto r = CameraModel::load(path);
+    REQUIRE_FALSE(r.has_value());
+    CHECK(r.error().code == CameraErrorCode::kInvalidValue);
+    CHECK(r.error().message ==
+          "camera file " + path + ": 'camera_matrix' declares 3x3 but holds 8 numbers");
+    std::filesystem::remove(path);
+  }
   SUBCASE("not a FileStorage document") {
     const std::string path = temp_path("garbage.yaml");
     write_file(path, "this is : not [ yaml\n");

@@ -82,7 +82,7 @@ TEST_CASE("Replay: a missing manifest or a bad key is named") {
          "stable_frames: 1\n";
   auto bad_window = replay(d.string());
   REQUIRE_FALSE(bad_window);
-  CHECK(bad_window.error().message.find("stable_frames = 1: must be in [2, 10]") !=
+  CHECK(bad_window.error().message.find("stable_frames = 1: must be an integer in [2, 10]") !=
         std::string::npos);
 
   std::ofstream(d / "manifest.yaml")

@@ -5,6 +5,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <opencv2/core/persistence.hpp>
+
+#include "chessarm/vision/opencv_yaml.hpp"
+
 namespace chessarm::vision {
 namespace {
 
@@ -134,102 +138,60 @@ Expected<CameraModel, CameraError> CameraModel::load(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) {
     return fail(CameraErrorCode::kFileNotFound, "camera file " + path + ": no such file");
   }
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) {
-      return fail(CameraErrorCode::kParseError,
-                  "camera file " + path + ": not an OpenCV FileStorage YAML/XML document");
-    }
-  } catch (const cv::Exception& e) {
-    return fail(CameraErrorCode::kParseError,
-                "camera file " + path + ": cannot parse: " + e.err);
-  } catch (const std::exception& e) {
-    // OpenCV's parser rethrows non-cv errors, e.g. std::length_error on a garbled key
-    // (found by fuzz/fuzz_camera.cpp; regression input in assets/testdata/fuzz/camera/).
-    return fail(CameraErrorCode::kParseError,
-                "camera file " + path + ": cannot parse: " + e.what());
-  }
-  const auto missing = [&](const char* key) {
-    return fail(CameraErrorCode::kMissingField, "camera file " + path + ": missing key '" +
-                                                    std::string(key) + "'");
+  const std::string where = "camera file " + path + ": ";
+  auto doc = OpenCvYaml::load(path);
+  if (!doc) return fail(CameraErrorCode::kParseError, where + doc.error());
+  const auto field_error = [&](const std::string& message) {
+    return fail(message.rfind("missing key", 0) == 0 ? CameraErrorCode::kMissingField
+                                                     : CameraErrorCode::kInvalidValue,
+                where + message);
   };
   CameraModel m;
-  try {
-    const cv::FileNode w = fs["image_width"], h = fs["image_height"];
-    if (w.empty()) return missing("image_width");
-    if (h.empty()) return missing("image_height");
-    if (!w.isInt() || !h.isInt()) {
+  auto w = doc->integer("image_width");
+  if (!w) return field_error(w.error());
+  auto h = doc->integer("image_height");
+  if (!h) return field_error(h.error());
+  m.width_px = *w;
+  m.height_px = *h;
+  auto K = doc->matrix("camera_matrix", 9);
+  if (!K) return field_error(K.error());
+  if (K->rows != 3 || K->cols != 3) {
+    return fail(CameraErrorCode::kInvalidValue,
+                where + "camera_matrix is " + std::to_string(K->rows) + "x" +
+                    std::to_string(K->cols) + ": must be 3x3");
+  }
+  const cv::Mat& k = *K;
+  if (k.at<double>(1, 0) != 0.0 || k.at<double>(2, 0) != 0.0 || k.at<double>(2, 1) != 0.0 ||
+      k.at<double>(2, 2) != 1.0) {
+    return fail(CameraErrorCode::kInvalidValue,
+                where + "camera_matrix must be upper triangular with K(2,2) = 1 "
+                        "([fx s cx; 0 fy cy; 0 0 1])");
+  }
+  m.fx = k.at<double>(0, 0);
+  m.skew = k.at<double>(0, 1);
+  m.cx = k.at<double>(0, 2);
+  m.fy = k.at<double>(1, 1);
+  m.cy = k.at<double>(1, 2);
+  // At most 14 values: OpenCV's largest distortion model.
+  auto D = doc->matrix("distortion_coefficients", 14);
+  if (!D) return field_error(D.error());
+  if (!D->empty()) {
+    if (D->rows != 1 && D->cols != 1) {
       return fail(CameraErrorCode::kInvalidValue,
-                  "camera file " + path + ": image_width and image_height must be integers");
+                  where + "distortion_coefficients must be 1xN or Nx1");
     }
-    m.width_px = static_cast<int>(w);
-    m.height_px = static_cast<int>(h);
-    const cv::FileNode kn = fs["camera_matrix"];
-    if (kn.empty()) return missing("camera_matrix");
-    // Check the declared size before OpenCV allocates it: a garbled "rows: )" reads as a huge
-    // size and asks for tens of GB (found by fuzz/fuzz_camera.cpp; regression input in
-    // assets/testdata/fuzz/camera/).
-    const auto bad_size = [](const cv::FileNode& node, int max_elems) {
-      if (!node.isMap()) return false;  // a plain sequence: OpenCV sizes it from the data
-      const cv::FileNode r = node["rows"], c = node["cols"];
-      const bool ok = r.isInt() && c.isInt() && static_cast<int>(r) >= 0 && static_cast<int>(c) >= 0 &&
-                      static_cast<long long>(static_cast<int>(r)) * static_cast<int>(c) <= max_elems;
-      return !ok;
-    };
-    if (bad_size(kn, 9)) {
-      return fail(CameraErrorCode::kInvalidValue,
-                  "camera file " + path + ": camera_matrix rows/cols must be integers, 3x3");
-    }
-    cv::Mat K;
-    kn >> K;
-    if (K.rows != 3 || K.cols != 3) {
-      return fail(CameraErrorCode::kInvalidValue,
-                  "camera file " + path + ": camera_matrix is " + std::to_string(K.rows) + "x" +
-                      std::to_string(K.cols) + ": must be 3x3");
-    }
-    K.convertTo(K, CV_64F);
-    if (K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 || K.at<double>(2, 1) != 0.0 ||
-        K.at<double>(2, 2) != 1.0) {
-      return fail(CameraErrorCode::kInvalidValue,
-                  "camera file " + path +
-                      ": camera_matrix must be upper triangular with K(2,2) = 1 "
-                      "([fx s cx; 0 fy cy; 0 0 1])");
-    }
-    m.fx = K.at<double>(0, 0);
-    m.skew = K.at<double>(0, 1);
-    m.cx = K.at<double>(0, 2);
-    m.fy = K.at<double>(1, 1);
-    m.cy = K.at<double>(1, 2);
-    const cv::FileNode dn = fs["distortion_coefficients"];
-    if (dn.empty()) return missing("distortion_coefficients");
-    if (bad_size(dn, 14)) {
-      return fail(CameraErrorCode::kInvalidValue,
-                  "camera file " + path +
-                      ": distortion_coefficients rows/cols must be integers, at most 14 values "
-                      "(OpenCV's largest distortion model)");
-    }
-    cv::Mat D;
-    dn >> D;
-    if (!D.empty()) {
-      if (D.rows != 1 && D.cols != 1) {
-        return fail(CameraErrorCode::kInvalidValue,
-                    "camera file " + path + ": distortion_coefficients must be 1xN or Nx1");
-      }
-      D.convertTo(D, CV_64F);
-      D = D.reshape(1, 1);
-      for (int i = 0; i < D.cols; ++i) m.distortion.push_back(D.at<double>(0, i));
-    }
-    const cv::FileNode nn = fs["camera_name"];
-    if (!nn.empty() && nn.isString()) m.name = static_cast<std::string>(nn);
-  } catch (const cv::Exception& e) {
-    return fail(CameraErrorCode::kParseError, "camera file " + path + ": " + e.err);
-  } catch (const std::exception& e) {
-    return fail(CameraErrorCode::kParseError, "camera file " + path + ": " + e.what());
+    const cv::Mat d = D->reshape(1, 1);
+    for (int i = 0; i < d.cols; ++i) m.distortion.push_back(d.at<double>(0, i));
+  }
+  if (doc->has("camera_name")) {
+    auto name = doc->text("camera_name");
+    if (!name) return field_error(name.error());
+    m.name = *name;
   }
   try {
     m.validate();
   } catch (const std::invalid_argument& e) {
-    return fail(CameraErrorCode::kInvalidValue, "camera file " + path + ": " + e.what());
+    return fail(CameraErrorCode::kInvalidValue, where + e.what());
   }
   return m;
 }

@@ -1,7 +1,9 @@
 #include "chessarm/vision/replay.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include <opencv2/core/persistence.hpp>
@@ -9,6 +11,7 @@
 
 #include "chessarm/board/notation.hpp"
 #include "chessarm/board/pgn.hpp"
+#include "chessarm/vision/opencv_yaml.hpp"
 
 namespace chessarm::vision {
 namespace fs = std::filesystem;
@@ -23,13 +26,6 @@ std::optional<board::PieceType> parse_piece(const std::string& s) {
   return std::nullopt;
 }
 
-std::vector<std::string> read_list(const cv::FileNode& n) {
-  std::vector<std::string> out;
-  if (n.empty() || n.isNone()) return out;
-  for (const auto& item : n) out.push_back(static_cast<std::string>(item));
-  return out;
-}
-
 }  // namespace
 
 Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
@@ -38,52 +34,44 @@ Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
     return fail(ReplayErrorCode::kManifest, path + ": no manifest (a replay folder holds "
                                                    "manifest.yaml and the frames)");
   }
+  auto doc = OpenCvYaml::load(path);
+  if (!doc) return fail(ReplayErrorCode::kManifest, path + ": " + doc.error());
+  const auto bad = [&](const std::string& message) {
+    return fail(ReplayErrorCode::kManifest, path + ": " + message);
+  };
   ReplayManifest m;
-  try {
-    cv::FileStorage fsr(path, cv::FileStorage::READ);
-    if (!fsr.isOpened()) return fail(ReplayErrorCode::kManifest, path + ": cannot be parsed");
-    const auto str = [&](const char* key, std::string& v, bool required) -> bool {
-      const cv::FileNode n = fsr[key];
-      if (n.empty() || n.isNone()) return !required;
-      if (!n.isString()) return false;
-      v = static_cast<std::string>(n);
-      return true;
-    };
-    const auto num = [&](const char* key, double& v) -> bool {
-      const cv::FileNode n = fsr[key];
-      if (n.empty() || n.isNone()) return true;
-      if (!n.isReal() && !n.isInt()) return false;
-      v = static_cast<double>(n);
-      return true;
-    };
-    for (const char* key : {"name", "camera", "start_fen"}) {
-      std::string* target = std::string(key) == "name"
-                                ? &m.name
-                                : (std::string(key) == "camera" ? &m.camera_file : &m.start_fen);
-      if (!str(key, *target, std::string(key) == "start_fen")) {
-        return fail(ReplayErrorCode::kManifest,
-                    path + ": key '" + key + "' is missing or not a string");
-      }
-    }
-    double stable = m.stable_frames;
-    if (!num("square_size_m", m.square_size_m) || !num("border_width_m", m.border_width_m) ||
-        !num("quad_decimate", m.quad_decimate) || !num("stable_frames", stable)) {
-      return fail(ReplayErrorCode::kManifest, path + ": a numeric key holds a non-number");
-    }
-    m.stable_frames = static_cast<int>(stable);
-    m.frames = read_list(fsr["frames"]);
-    m.promotions = read_list(fsr["promotions"]);
-    m.expected_uci = read_list(fsr["expected_uci"]);
-  } catch (const cv::Exception& e) {
-    return fail(ReplayErrorCode::kManifest, path + ": " + e.what());
+  auto start_fen = doc->text("start_fen");
+  if (!start_fen) return bad(start_fen.error());
+  m.start_fen = *start_fen;
+  for (auto [key, target] : {std::pair{"name", &m.name}, std::pair{"camera", &m.camera_file}}) {
+    if (!doc->has(key)) continue;
+    auto v = doc->text(key);
+    if (!v) return bad(v.error());
+    *target = *v;
+  }
+  double stable = m.stable_frames;
+  for (auto [key, target] :
+       {std::pair{"square_size_m", &m.square_size_m}, std::pair{"border_width_m", &m.border_width_m},
+        std::pair{"quad_decimate", &m.quad_decimate}, std::pair{"stable_frames", &stable}}) {
+    if (!doc->has(key)) continue;
+    auto v = doc->real(key);
+    if (!v) return bad(v.error());
+    *target = *v;
+  }
+  if (stable != std::floor(stable) || stable < 2 || stable > 10) {
+    std::ostringstream v;
+    v << stable;
+    return bad("stable_frames = " + v.str() + ": must be an integer in [2, 10]");
+  }
+  m.stable_frames = static_cast<int>(stable);
+  for (auto [key, target] : {std::pair{"frames", &m.frames}, std::pair{"promotions", &m.promotions},
+                             std::pair{"expected_uci", &m.expected_uci}}) {
+    auto v = doc->list(key);
+    if (!v) return bad(v.error());
+    *target = std::move(*v);
   }
   if (m.frames.empty()) {
     return fail(ReplayErrorCode::kManifest, path + ": key 'frames' is missing or empty");
-  }
-  if (m.stable_frames < 2 || m.stable_frames > 10) {
-    return fail(ReplayErrorCode::kManifest, path + ": stable_frames = " +
-                                                std::to_string(m.stable_frames) +
-                                                ": must be in [2, 10]");
   }
   for (const auto& p : m.promotions) {
     if (!parse_piece(p)) {

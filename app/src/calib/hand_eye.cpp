@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <opencv2/core/persistence.hpp>
+
+#include "chessarm/vision/opencv_yaml.hpp"
 
 namespace chessarm::app {
 namespace {
@@ -162,34 +165,42 @@ Expected<HandEyeFile, HandEyeError> load_hand_eye(const std::string& path) {
     return fail(Code::kIo, "no hand-eye calibration at " + path +
                                " (run `chessarm calibrate hand-eye`)");
   }
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) return fail(Code::kIo, "cannot read " + path);
-    cv::Mat X;
-    fs["X_RC"] >> X;
-    if (X.rows != 4 || X.cols != 4 || X.type() != CV_64F) {
-      return fail(Code::kIo, path + ": X_RC must be a 4x4 matrix of doubles");
-    }
-    Eigen::Matrix4d m;
-    cv::cv2eigen(X, m);
-    const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-        std::abs(m(3, 3) - 1) > 1e-12 || m.row(3).head<3>().norm() > 1e-12) {
-      return fail(Code::kIo, path + ": X_RC is not a rigid transform");
-    }
-    HandEyeFile f;
-    f.X_RC.matrix() = m;
-    fs["method"] >> f.method;
-    double mm = 0, deg = 0;
-    fs["residual_translation_mm"] >> mm;
-    fs["residual_rotation_deg"] >> deg;
-    f.residual_translation_m = mm * 1e-3;
-    f.residual_rotation_rad = deg * M_PI / 180.0;
-    fs["samples"] >> f.samples;
-    return f;
-  } catch (const cv::Exception& e) {
-    return fail(Code::kIo, path + ": " + e.what());
+  auto doc = vision::OpenCvYaml::load(path);
+  if (!doc) return fail(Code::kIo, path + ": " + doc.error());
+  const auto bad = [&](const std::string& message) { return fail(Code::kIo, path + ": " + message); };
+  auto X = doc->matrix("X_RC", 16);
+  if (!X) return bad(X.error());
+  if (X->rows != 4 || X->cols != 4) return bad("X_RC must be a 4x4 matrix");
+  Eigen::Matrix4d m;
+  cv::cv2eigen(*X, m);
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0 ||
+      std::abs(m(3, 3) - 1) > 1e-12 || m.row(3).head<3>().norm() > 1e-12) {
+    return bad("X_RC is not a rigid transform");
   }
+  HandEyeFile f;
+  f.X_RC.matrix() = m;
+  if (doc->has("method")) {
+    auto method = doc->text("method");
+    if (!method) return bad(method.error());
+    f.method = *method;
+  }
+  double mm = 0, deg = 0;
+  for (auto [key, target] : {std::pair{"residual_translation_mm", &mm},
+                             std::pair{"residual_rotation_deg", &deg}}) {
+    if (!doc->has(key)) continue;
+    auto v = doc->real(key);
+    if (!v) return bad(v.error());
+    *target = *v;
+  }
+  f.residual_translation_m = mm * 1e-3;
+  f.residual_rotation_rad = deg * M_PI / 180.0;
+  if (doc->has("samples")) {
+    auto n = doc->integer("samples");
+    if (!n) return bad(n.error());
+    f.samples = *n;
+  }
+  return f;
 }
 
 }  // namespace chessarm::app
