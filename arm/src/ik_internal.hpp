@@ -17,6 +17,9 @@ inline constexpr double kLimitTol = 1e-12;  // [rad] slack when testing a copy a
 void opw_inverse(const OpwParameters& opw, const Eigen::Isometry3d& X_RE, double singular_tol,
                  const Eigen::Matrix<double, 6, 1>* q_seed, IkBranches& out);
 
+/// The atan2 the analytic IK uses (a SIMD polynomial, see ik_analytic.cpp), for tests.
+double atan2_fast_for_test(double y, double x);
+
 /// Some q + 2 pi k within [lo, hi] (tolerance kLimitTol).
 inline bool has_copy_within(double q, double lo, double hi) {
   if (q >= lo && q <= hi) return true;

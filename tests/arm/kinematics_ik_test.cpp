@@ -7,6 +7,7 @@
 #include <string>
 
 #include "chessarm/arm/kinematics.hpp"
+#include "ik_internal.hpp"
 #include "kinematics_test_util.hpp"
 
 using namespace chessarm::arm;
@@ -30,6 +31,40 @@ bool within(const RobotModel& m, const Eigen::VectorXd& q) {
 }
 
 }  // namespace
+
+TEST_CASE("Ik analytic: its atan2 is within 4 ulp of std::atan2 in every octant and at zeros") {
+  // Error in units of the last place of std::atan2's result (glibc's is correctly rounded in
+  // practice, so this is our error).
+  const auto ulps = [](double y, double x) {
+    const double ref = std::atan2(y, x);
+    const double ulp = std::nextafter(std::abs(ref), INFINITY) - std::abs(ref);
+    return std::abs(detail::atan2_fast_for_test(y, x) - ref) / ulp;
+  };
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::uniform_real_distribution<double> E(-30, 30);
+  double worst = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double scale = std::pow(10.0, E(rng) / 3);
+    const double y = U(rng) * scale, x = U(rng) * scale * (k % 7 == 0 ? 1e-3 : 1.0);
+    worst = std::max(worst, ulps(y, x));
+  }
+  MESSAGE("worst atan2 error: " << worst << " ulp");
+  CHECK(worst <= 4.0);  // measured: 3
+  // Reduction boundaries, axes and signed zeros.
+  for (double t : {1e-300, 0.19891236737965800691, 0.41421356237309504880, 0.66817863791929891999,
+                   1.0, 1.5, 5.0, 1e300}) {
+    for (double sy : {1.0, -1.0}) {
+      for (double sx : {1.0, -1.0}) {
+        CHECK(ulps(sy * t, sx) <= 4.0);
+        CHECK(ulps(sy, sx * t) <= 4.0);
+      }
+    }
+  }
+  CHECK(detail::atan2_fast_for_test(0.0, 0.0) == 0.0);
+  CHECK(detail::atan2_fast_for_test(0.0, -1.0) == doctest::Approx(M_PI).epsilon(1e-16));
+  CHECK(std::signbit(detail::atan2_fast_for_test(-0.0, 1.0)));
+}
 
 TEST_CASE("Ik analytic: FK(IK(T)) = T to 1e-9 on every branch, and the source q is one of them") {
   for (Ar4Variant v : {Ar4Variant::kMk3, Ar4Variant::kMk1}) {
