@@ -4,6 +4,7 @@ chessarm_add_module(vision
   SOURCES
     src/camera_model.cpp
     src/opencv_yaml.cpp
+    src/image_io.cpp
     src/scene.cpp
     src/solids.cpp
     src/renderer.cpp

@@ -8,6 +8,7 @@ chessarm_add_test(vision
     inference_test.cpp
     replay_test.cpp
     camera_test.cpp
+    image_io_test.cpp
     camera_calibration_test.cpp
     render_test.cpp
   DEPS chessarm::vision

@@ -103,7 +103,8 @@ TEST_CASE("Replay: stops with the frame and the reason at an unreadable frame") 
   REQUIRE(r);
   REQUIRE(r->stop);
   CHECK(r->stop_frame == 8);
-  CHECK(r->stop->message == "frame 8 (" + m->frames[8] + "): cannot be read as an image");
+  CHECK(r->stop->message ==
+        "frame 8 (" + m->frames[8] + "): cannot be read as an image: not a PNG or JPEG image");
   CHECK_FALSE(r->moves.empty());
   for (size_t i = 0; i < r->moves.size(); ++i) CHECK(r->moves[i].uci == m->expected_uci[i]);
   CHECK(r->pgn.find("1. e4") != std::string::npos);

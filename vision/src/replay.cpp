@@ -11,6 +11,7 @@
 
 #include "chessarm/board/notation.hpp"
 #include "chessarm/board/pgn.hpp"
+#include "chessarm/vision/image_io.hpp"
 #include "chessarm/vision/opencv_yaml.hpp"
 
 namespace chessarm::vision {
@@ -154,14 +155,15 @@ Expected<ReplayResult, ReplayError> replay(
 
   for (size_t i = 0; i < manifest->frames.size(); ++i) {
     const std::string file = (fs::path(dir) / manifest->frames[i]).string();
-    const cv::Mat img = cv::imread(file, cv::IMREAD_COLOR);
-    if (img.empty()) {
+    const auto decoded = read_image(file);
+    if (!decoded) {
       finish(ReplayError{ReplayErrorCode::kFrame,
                          "frame " + std::to_string(i) + " (" + manifest->frames[i] +
-                             "): cannot be read as an image"},
+                             "): cannot be read as an image: " + decoded.error()},
              static_cast<int>(i));
       return result;
     }
+    const cv::Mat& img = *decoded;
     std::optional<board::PieceType> promo;
     auto r = reader.feed(img);
     if (!r && r.error().code == ReaderErrorCode::kPromotionPiece) {

@@ -8,6 +8,7 @@
 #include "chessarm/board/notation.hpp"
 #include "chessarm/board/position.hpp"
 #include "chessarm/vision/board_pose.hpp"
+#include "chessarm/vision/image_io.hpp"
 #include "chessarm/vision/move_inference.hpp"
 #include "chessarm/vision/squares.hpp"
 #include "chessarm/vision/tags.hpp"
@@ -60,11 +61,12 @@ int load_common(const cli::ArgParser& p, Common* c) {
 }
 
 int load_image(const std::string& path, const vision::CameraModel& cam, cv::Mat* img) {
-  *img = cv::imread(path, cv::IMREAD_COLOR);
-  if (img->empty()) {
-    std::fprintf(stderr, "error: vision: cannot read image '%s'\n", path.c_str());
+  auto decoded = vision::read_image(path);
+  if (!decoded) {
+    std::fprintf(stderr, "error: vision: image '%s': %s\n", path.c_str(), decoded.error().c_str());
     return 2;
   }
+  *img = std::move(*decoded);
   if (img->cols != cam.width_px || img->rows != cam.height_px) {
     std::fprintf(stderr, "error: vision: image '%s' is %dx%d but the camera is %dx%d (--camera)\n",
                  path.c_str(), img->cols, img->rows, cam.width_px, cam.height_px);
