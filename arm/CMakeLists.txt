@@ -20,6 +20,11 @@ set(ARM_DRIVER_SOURCES
   src/driver/emulator_ros.cpp
   src/driver/emulator_annin.cpp
 )
+# The analytic IK's x86-64-v3 clone contracts a*b+c into FMAs (the project builds ISO C++,
+# where GCC does not contract by default; docs/arm_kinematics.md).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/ik_analytic.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+endif()
 # Dynamics and computed-torque controller (arm-dyn; docs/arm_dynamics.md).
 set(ARM_DYN_SOURCES
   src/dynamics.cpp

@@ -185,6 +185,13 @@ double atan2_fast_for_test(double y, double x) {
 #endif
 }
 
+// Baseline x86-64 and x86-64-v3 (AVX2 + FMA) variants, picked at load time by the CPU (GCC
+// target_clones, an ifunc; the same scheme as the generated dynamics, docs/arm_dynamics.md).
+// Plain doubles and fixed-size Eigen 3x3 inside the function only, no Eigen objects cross the
+// ABI, so this does not touch the -march problem of docs/team.md.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double singular_tol,
                  const Vec6* q_seed, IkBranches& out) {
   // Target flange in the OPW frames (the AR4's are the model's own: skip the products).
@@ -201,7 +208,7 @@ void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double s
   const double nx1 = std::sqrt(rxy2 - o.b * o.b) - o.a1;  // NaN: inside the J1 offset cylinder
   const double rxy = std::sqrt(rxy2);
   const SinCos sc_tmp1 = rxy > 0 ? SinCos{Cy / rxy, Cx / rxy} : SinCos{0.0, 1.0};
-  const double r2 = std::hypot(o.b, nx1 + o.a1);
+  const double r2 = std::sqrt(o.b * o.b + (nx1 + o.a1) * (nx1 + o.a1));
   const SinCos sc_tmp2 = r2 > 0 ? SinCos{o.b / r2, (nx1 + o.a1) / r2} : SinCos{0.0, 1.0};
   const SinCos sum12 = add_sc(sc_tmp1, sc_tmp2);
   const SinCos sc1[2] = {add_sc(sc_tmp1, neg_sc(sc_tmp2)), {-sum12.s, -sum12.c}};  // x - pi
