@@ -1,8 +1,8 @@
 # The dynamics code generator of the arm module (docs/arm_dynamics.md).
 #   chessarm_arm_codegen  internal static library: expression graph, emitter, tracer
 #   chessarm_codegen      the build-time program (one run per robot description)
-#   chessarm::arm_generated  the generated AR4 MK3 functions, header
-#                         chessarm/arm/generated/ar4_mk3.hpp (installed)
+#   chessarm::arm_generated  the generated AR4 MK3, MK2 and MK1 functions, headers
+#                         chessarm/arm/generated/ar4_mk{3,2,1}.hpp (installed)
 add_library(chessarm_arm_codegen STATIC
   ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/expr.cpp
   ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/emit.cpp
@@ -72,4 +72,9 @@ endfunction()
 
 chessarm_generate_dynamics(_chessarm_ar4_mk3_cpp NAMESPACE ar4_mk3 ROBOT ar4-mk3
   HEADER_INCLUDE chessarm/arm/generated/ar4_mk3.hpp)
-chessarm_add_module(arm_generated SOURCES ${_chessarm_ar4_mk3_cpp})
+chessarm_generate_dynamics(_chessarm_ar4_mk2_cpp NAMESPACE ar4_mk2 ROBOT ar4-mk2
+  HEADER_INCLUDE chessarm/arm/generated/ar4_mk2.hpp)
+chessarm_generate_dynamics(_chessarm_ar4_mk1_cpp NAMESPACE ar4_mk1 ROBOT ar4-mk1
+  HEADER_INCLUDE chessarm/arm/generated/ar4_mk1.hpp)
+chessarm_add_module(arm_generated
+  SOURCES ${_chessarm_ar4_mk3_cpp} ${_chessarm_ar4_mk2_cpp} ${_chessarm_ar4_mk1_cpp})

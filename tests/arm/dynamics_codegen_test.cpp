@@ -8,6 +8,8 @@
 #include <string>
 
 #include "chessarm/arm/dynamics.hpp"
+#include "chessarm/arm/generated/ar4_mk1.hpp"
+#include "chessarm/arm/generated/ar4_mk2.hpp"
 #include "chessarm/arm/generated/ar4_mk3.hpp"
 #include "chessarm/arm/generated/dyn_arm7.hpp"
 #include "codegen/emit.hpp"
@@ -230,6 +232,26 @@ TEST_CASE("Codegen: generated AR4 MK3 functions equal the recursive ones to 1e-1
                     {G::inverse_dynamics, G::inverse_dynamics_wrench, G::gravity_torques,
                      G::coriolis, G::mass_matrix, G::fk, G::kGravity},
                     101);
+}
+
+TEST_CASE("Codegen: generated AR4 MK2 and MK1 functions equal the recursive ones to 1e-12") {
+  namespace G2 = chessarm::arm::generated::ar4_mk2;
+  namespace G1 = chessarm::arm::generated::ar4_mk1;
+  compare_generated(RobotModel::ar4(Ar4Variant::kMk2),
+                    {G2::inverse_dynamics, G2::inverse_dynamics_wrench, G2::gravity_torques,
+                     G2::coriolis, G2::mass_matrix, G2::fk, G2::kGravity},
+                    103);
+  compare_generated(RobotModel::ar4(Ar4Variant::kMk1),
+                    {G1::inverse_dynamics, G1::inverse_dynamics_wrench, G1::gravity_torques,
+                     G1::coriolis, G1::mass_matrix, G1::fk, G1::kGravity},
+                    104);
+  // The MK3's flange is 4.75 mm further out (d6 41 vs 36.25 mm): the FKs differ by that.
+  const double q[6] = {0.1, -0.2, 0.3, -0.4, 0.5, -0.6};
+  double X1[16], X3[16];
+  G1::fk(q, X1);
+  chessarm::arm::generated::ar4_mk3::fk(q, X3);
+  const double d = std::hypot(X3[12] - X1[12], X3[13] - X1[13], X3[14] - X1[14]);
+  CHECK(d == doctest::Approx(0.00475).epsilon(1e-9));
 }
 
 TEST_CASE("Codegen: generated 7-joint URDF arm functions equal the recursive ones to 1e-12") {
