@@ -1,4 +1,12 @@
 # The chessarm CLI: chessarm_app holds everything testable, the executable only main().
+# The config reader is its own small library so fuzz/fuzz_config.cpp builds without the app.
+add_library(chessarm_app_config STATIC src/config/yaml_reader.cpp src/config/app_config.cpp)
+target_include_directories(chessarm_app_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(chessarm_app_config PUBLIC chessarm::planner yaml-cpp)
+target_compile_definitions(chessarm_app_config PRIVATE CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CHESSARM_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/chessarm")
+chessarm_target_flags(chessarm_app_config)
+
 add_library(chessarm_app STATIC
   src/cli/args.cpp
   src/commands/commands.cpp
@@ -16,8 +24,6 @@ add_library(chessarm_app STATIC
   src/commands/render.cpp
   src/commands/calibrate.cpp
   src/game/record.cpp
-  src/config/yaml_reader.cpp
-  src/config/app_config.cpp
   src/sim/world.cpp
   src/calib/hand_eye.cpp
   src/play/arm_link.cpp
@@ -39,7 +45,7 @@ target_include_directories(chessarm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(chessarm_app PUBLIC chessarm::planner opencv_core opencv_imgproc opencv_imgcodecs)
 target_link_libraries(chessarm_app PUBLIC chessarm::common chessarm::board chessarm::engine
   chessarm::arm chessarm::arm_generated chessarm::vision chessarm::planner
-  nlohmann_json::nlohmann_json yaml-cpp)
+  chessarm_app_config nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(chessarm_app PRIVATE CHESSARM_VERSION="${PROJECT_VERSION}"
   CHESSARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CHESSARM_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/chessarm")

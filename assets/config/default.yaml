@@ -44,6 +44,9 @@ board:
   thickness_m: 0.012
   tag_size_m: 0.025
   tag_family: tag36h11
+  # tags: [{id: 0, size_m: 0.025, x_m: 0.0175, y_m: 0.0175, yaw_deg: 0}, ...]
+  #   an explicit tag layout in the board frame B (tag centres); default: ids 0-7 at the
+  #   corners and edge midpoints of the border, tag_size_m each
   # pieces: {pawn: {height_m: ..., grasp_height_m: ..., base_diameter_m: ..., grasp_diameter_m: ...}, ...}
 planner:
   board_pose: {x_centre_m: 0.40, y_offset_m: -0.03}  # board centre in front of J1 / to its left

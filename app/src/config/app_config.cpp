@@ -1,5 +1,6 @@
 #include "config/app_config.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -39,6 +40,19 @@ void read_board(Section& s, board::BoardGeometry& g) {
   s.get("tag_size_m", tag_size);
   s.get("tag_family", g.tag_family);
   s.section("pieces", [&](Section& p) { read_pieces(p, g); });
+  std::vector<board::TagPlacement> tags;
+  s.list("tags", [&](Section& t) {
+    board::TagPlacement tag;
+    tag.size_m = tag_size;
+    double yaw_deg = 0.0;
+    t.get("id", tag.id);
+    t.get("size_m", tag.size_m);
+    t.get("x_m", tag.p_BM.x);
+    t.get("y_m", tag.p_BM.y);
+    t.get("yaw_deg", yaw_deg);
+    tag.yaw_rad = yaw_deg * M_PI / 180.0;
+    tags.push_back(tag);
+  });
   const bool resized = g.square_size_m != square0 || g.border_width_m != border0 ||
                        (!g.tags.empty() && tag_size != g.tags.front().size_m);
   if (resized) {
@@ -47,6 +61,9 @@ void read_board(Section& s, board::BoardGeometry& g) {
     g.reserve_slots =
         board::BoardGeometry::default_reserve_slots(g.square_size_m, g.border_width_m);
   }
+  // An explicit layout replaces the default one; BoardGeometry::validate() checks it (ids
+  // unique, tags in the border, no overlap).
+  if (!tags.empty()) g.tags = std::move(tags);
 }
 
 }  // namespace

@@ -102,10 +102,28 @@ void Section::section(const std::string& key, const std::function<void(Section&)
   child.finish();
 }
 
+std::size_t Section::list(const std::string& key, const std::function<void(Section&)>& fn) {
+  YAML::Node n = find(key);
+  if (!n) return 0;
+  if (!n.IsSequence()) error(key, text_of(n), "must be a list of mappings");
+  const std::string name = path_.empty() ? key : path_ + "." + key;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    Section child(n[i], name + "[" + std::to_string(i) + "]", file_);
+    if (!n[i].IsMap()) error(key + "[" + std::to_string(i) + "]", text_of(n[i]), "must be a mapping");
+    fn(child);
+    child.finish();
+  }
+  return n.size();
+}
+
 void Section::finish() const {
   if (!node_ || node_.IsNull()) return;
   for (const auto& kv : node_) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) {
+      throw std::invalid_argument((path_.empty() ? std::string("top level") : path_) + " in " +
+                                  file_ + ": keys must be plain names");
+    }
+    const std::string key = kv.first.Scalar();
     if (std::find(seen_.begin(), seen_.end(), key) == seen_.end()) {
       const std::string name = path_.empty() ? key : path_ + "." + key;
       throw std::invalid_argument("unknown key '" + name + "' in " + file_);

@@ -27,6 +27,9 @@ class Section {
   void get(const std::string& key, std::map<std::string, std::string>& out);
   /// A nested section; `fn` reads it. Absent: fn is not called.
   void section(const std::string& key, const std::function<void(Section&)>& fn);
+  /// A list of mappings ("tags: [{id: 0, ...}, ...]"); `fn` reads each, named key[i].
+  /// Absent: fn is not called. Returns the number of entries read.
+  std::size_t list(const std::string& key, const std::function<void(Section&)>& fn);
 
   /// Throws for any key that no get()/section() call asked for.
   void finish() const;
