@@ -16,6 +16,15 @@
 #include "chessarm/arm/kinematics.hpp"
 #include "ik_internal.hpp"
 
+// Baseline x86-64 and x86-64-v3 (AVX2 + FMA) variants of the hot functions, picked at load
+// time by the CPU (GCC target_clones, an ifunc; the scheme of the generated dynamics,
+// docs/arm_dynamics.md).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
+#define CHESSARM_IK_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define CHESSARM_IK_CLONES
+#endif
+
 namespace chessarm::arm {
 namespace {
 
@@ -185,14 +194,11 @@ double atan2_fast_for_test(double y, double x) {
 #endif
 }
 
-// Baseline x86-64 and x86-64-v3 (AVX2 + FMA) variants, picked at load time by the CPU (GCC
-// target_clones, an ifunc; the same scheme as the generated dynamics, docs/arm_dynamics.md).
-// Plain doubles and fixed-size Eigen 3x3 inside the function only, no Eigen objects cross the
-// ABI, so this does not touch the -march problem of docs/team.md.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
-#endif
-void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double singular_tol,
+// Cloned (CHESSARM_IK_CLONES): fixed-size Eigen inside the function only, no Eigen object's
+// layout differs between the clones (Eigen's alignment is fixed by the translation unit's
+// flags, not by the target attribute), so this does not touch the -march problem of
+// docs/team.md.
+CHESSARM_IK_CLONES void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double singular_tol,
                  const Vec6* q_seed, IkBranches& out) {
   // Target flange in the OPW frames (the AR4's are the model's own: skip the products).
   const bool identity_frames = o.X_RO.matrix().isIdentity(0.0) && o.X_FE.matrix().isIdentity(0.0);
@@ -301,8 +307,9 @@ bool rigid_ok(const Eigen::Isometry3d& X) {
 
 }  // namespace
 
-Expected<IkBranches, IkError> ik_analytic(const RobotModel& model, const Eigen::Isometry3d& X_target,
-                                         const IkAnalyticOptions& options) {
+CHESSARM_IK_CLONES Expected<IkBranches, IkError> ik_analytic(const RobotModel& model,
+                                                            const Eigen::Isometry3d& X_target,
+                                                            const IkAnalyticOptions& options) {
   if (!model.opw())
     return fail(IkErrorCode::kNotSupported,
                 "analytic IK: model '" + model.name() +
