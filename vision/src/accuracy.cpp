@@ -1,6 +1,9 @@
 #include "chessarm/vision/accuracy.hpp"
 
+#include <filesystem>
 #include <random>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "chessarm/board/notation.hpp"
 #include "chessarm/vision/game_reader.hpp"
@@ -50,6 +53,7 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
         ok = false;
       }
     }
+    cv::Mat last_frame;
     for (int ply = 1; ok && ply <= o.plies_per_game; ++ply) {
       const auto moves = pos.legal_moves();
       if (moves.empty()) break;
@@ -58,8 +62,10 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
       ++report.plies;
       std::optional<board::Move> accepted;
       std::string reason;
+      std::vector<cv::Mat> shots;
       for (int k = 0; k < 2 && !accepted && reason.empty(); ++k) {
         const cv::Mat img = shoot(next, ply);
+        shots.push_back(img);
         auto r = reader.feed(img);
         if (!r && r.error().code == ReaderErrorCode::kPromotionPiece) {
           r = reader.feed(img, truth.promotion);
@@ -70,6 +76,16 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
           accepted = r->move;
         }
       }
+      if (!(accepted && *accepted == truth) && !o.failure_dir.empty()) {
+        std::filesystem::create_directories(o.failure_dir);
+        const std::string stem = o.failure_dir + "/g" + std::to_string(game) + "_p" +
+                                 std::to_string(ply) + "_";
+        if (!last_frame.empty()) cv::imwrite(stem + "0.png", last_frame);
+        for (size_t k = 0; k < shots.size(); ++k) {
+          cv::imwrite(stem + std::to_string(k + 1) + ".png", shots[k]);
+        }
+      }
+      if (!shots.empty()) last_frame = shots.back();
       const std::string tag = "game " + std::to_string(game) + " ply " + std::to_string(ply) +
                               " " + board::to_uci(truth) + ": ";
       if (accepted && *accepted == truth) {
@@ -80,7 +96,8 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
         ok = false;
       } else {
         ++report.refused;
-        report.failures.push_back(tag + (reason.empty() ? "no move after 2 frames" : reason));
+        report.failures.push_back(tag + (reason.empty() ? "no move after 2 frames" : reason) +
+                                  " [before: " + pos.to_fen() + "]");
         ok = false;
       }
       pos = next;

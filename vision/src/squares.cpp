@@ -17,13 +17,19 @@ namespace {
 using board::Square;
 
 constexpr int kRingPoints = 8;
+// A black piece may look up to this much brighter than its prototype at no cost: lacquer
+// reflects the light (a neutral specular highlight on a near-zero albedo) and a lit top is
+// brighter than the reference's bases. Measured: lit tops and highlights of black pieces
+// read 1.5-2.9x the black prototype in the generated set, while ivory in self-shadow stays
+// above ~3x it, and the remaining overlap is settled by chromaticity (ivory vs neutral).
+constexpr double kBlackHighlight = 2.5;
 constexpr int kLayers = 3;
 constexpr int kPointsPerSquare = kLayers * (1 + 2 * kRingPoints);
 
 bool is_light(int index) { return ((index & 7) + (index >> 3)) % 2 == 1; }  // a1 is dark
 
 struct Geometry {
-  double column_height = 0, column_radius = 0, mask_height = 0, mask_radius = 0, max_height = 0;
+  double column_height = 0, column_radius = 0, column_shift = 0, mask_height = 0, mask_radius = 0, max_height = 0;
 };
 
 Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o) {
@@ -37,6 +43,10 @@ Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o
   Geometry s;
   s.column_height = o.column_height_m > 0 ? o.column_height_m : h_min / 3;
   s.column_radius = o.column_radius_m > 0 ? o.column_radius_m : 0.3 * d_min;
+  // Column centre moved toward the camera by 0.15 x the smallest base (3.3 mm): measured
+  // best of 0, 0.15, 0.25 over the replays and the generated set (0.25 hides too much of
+  // squares behind a nearer piece at 640x360).
+  s.column_shift = 0.15 * d_min;
   // Occlusion mask of a found piece: a cylinder of the widest base plus 3 mm for a piece
   // standing off-centre, as tall as the piece's measured height (Sampler::piece_height; at
   // least the shortest piece).
@@ -50,7 +60,9 @@ Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o
 // chromaticity difference (x / sum(x)) scaled to "grey levels", plus the brightness ratio
 // in log units. `shadow_ok`: being up to 2.5x darker than the prototype is free (a cast
 // shadow keeps chromaticity and lowers brightness -- an empty square in a piece's shadow).
-double distance(const cv::Vec3d& x, const cv::Vec3d& p, bool shadow_ok) {
+// `highlight_ok` > 1: being up to that factor brighter is free (a black piece's specular
+// highlight or lit top).
+double distance(const cv::Vec3d& x, const cv::Vec3d& p, bool shadow_ok, double highlight_ok = 1.0) {
   const double sx = std::max(1.0, x[0] + x[1] + x[2]);
   const double sp = std::max(1.0, p[0] + p[1] + p[2]);
   double dc = 0;
@@ -58,8 +70,20 @@ double distance(const cv::Vec3d& x, const cv::Vec3d& p, bool shadow_ok) {
   dc = std::sqrt(dc) * 1000.0;
   double lr = std::log(sx / sp);
   if (shadow_ok && lr < 0) lr = std::min(0.0, lr + std::log(2.5));
+  if (highlight_ok > 1 && lr > 0) lr = std::max(0.0, lr - std::log(highlight_ok));
   const double db = std::abs(lr) * 100.0;
   return std::sqrt(dc * dc + db * db);
+}
+
+// Median over `xs` of distance(x, p, shadow_ok); 1e9 for no points.
+double median_distance(const std::vector<cv::Vec3d>& xs, const cv::Vec3d& p, bool shadow_ok,
+                       double highlight_ok = 1.0) {
+  if (xs.empty()) return 1e9;
+  std::vector<double> d(xs.size());
+  for (size_t i = 0; i < xs.size(); ++i) d[i] = distance(xs[i], p, shadow_ok, highlight_ok);
+  const auto mid = d.begin() + static_cast<long>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return *mid;
 }
 
 cv::Vec3d bilinear(const cv::Mat& img, double u, double v) {
@@ -152,6 +176,8 @@ Gain fit_gain(const cv::Mat& img, const CameraModel& camera, const Eigen::Isomet
 
 struct Samples {
   std::array<cv::Vec3d, 64> colour{};
+  /// The visible sample points of each square (normalised colours), for robust statistics.
+  std::array<std::vector<cv::Vec3d>, 64> points{};
   std::array<double, 64> visible{};
   std::array<double, 64> depth{};
 };
@@ -163,23 +189,37 @@ class Sampler {
   Sampler(const cv::Mat& img, const CameraModel& camera, const Eigen::Isometry3d& X_CB,
           const board::BoardGeometry& g, const Geometry& sg)
       : img_(img), camera_(camera), X_CB_(X_CB), g_(g), sg_(sg) {
-    std::vector<cv::Point3d> pts;
+    std::vector<cv::Point3d> pts, centred;
     pts.reserve(64 * kPointsPerSquare);
-    for (int i = 0; i < 64; ++i) {
-      const auto c = g.p_BS(Square(i));
+    centred.reserve(64 * kPointsPerSquare);
+    const Eigen::Vector3d eye_B = X_CB.inverse().translation();
+    const auto column = [&](double cx, double cy, std::vector<cv::Point3d>* out) {
       for (int l = 0; l < kLayers; ++l) {
         const double z = 0.001 + (sg.column_height - 0.001) * l / (kLayers - 1);
-        pts.emplace_back(c.x, c.y, z);
+        out->emplace_back(cx, cy, z);
         for (int k = 0; k < 2 * kRingPoints; ++k) {
           const double r = k < kRingPoints ? sg.column_radius : sg.column_radius / 2;
           const double a = 2 * M_PI * (k % kRingPoints) / kRingPoints + (k < kRingPoints ? 0 : 0.39);
-          pts.emplace_back(c.x + r * std::cos(a), c.y + r * std::sin(a), z);
+          out->emplace_back(cx + r * std::cos(a), cy + r * std::sin(a), z);
         }
       }
+    };
+    for (int i = 0; i < 64; ++i) {
+      const auto c = g.p_BS(Square(i));
+      // The column stands on the camera side of the base centre: a ray to a base point on the
+      // far side of the axis enters a piece through its top (lit, and for black lacquer a grey
+      // specular disc that reads like a white piece in shadow), a ray to the near side
+      // through the wall just above the base. The centred column is the fallback for a
+      // square whose near side is hidden behind a nearer piece.
+      Eigen::Vector2d toward(eye_B.x() - c.x, eye_B.y() - c.y);
+      toward = toward.norm() > 1e-9 ? Eigen::Vector2d(toward / toward.norm()) : Eigen::Vector2d(0, 0);
+      column(c.x + sg.column_shift * toward.x(), c.y + sg.column_shift * toward.y(), &pts);
+      column(c.x, c.y, &centred);
       const Eigen::Vector3d p_C = X_CB * Eigen::Vector3d(c.x, c.y, 0);
       depth_[static_cast<size_t>(i)] = p_C.norm();
     }
     px_ = project_B(pts, X_CB, camera);
+    px_centred_ = project_B(centred, X_CB, camera);
   }
 
   double depth(int i) const { return depth_[static_cast<size_t>(i)]; }
@@ -239,14 +279,32 @@ class Sampler {
   }
 
   void sample(int i, const Gain& gain, Samples* out) const {
+    sample_column(i, px_, gain, out);
+    if (out->visible[static_cast<size_t>(i)] >= 0.6) return;
+    Samples alt;
+    sample_column(i, px_centred_, gain, &alt);
+    const size_t k = static_cast<size_t>(i);
+    if (alt.visible[k] > out->visible[k]) {
+      out->visible[k] = alt.visible[k];
+      out->colour[k] = alt.colour[k];
+      out->points[k] = std::move(alt.points[k]);
+    }
+  }
+
+  void sample_column(int i, const std::vector<cv::Point2d>& px, const Gain& gain,
+                     Samples* out) const {
     cv::Vec3d acc(0, 0, 0);
     int n = 0;
     const size_t base = static_cast<size_t>(i) * kPointsPerSquare;
+    auto& pts = out->points[static_cast<size_t>(i)];
+    pts.clear();
     for (size_t k = 0; k < kPointsPerSquare; ++k) {
-      const cv::Point2d& p = px_[base + k];
+      const cv::Point2d& p = px[base + k];
       if (!inside(img_, p)) continue;
       if (hidden(p, depth(i))) continue;
-      acc += bilinear(img_, p.x, p.y) / gain.at(p.x, p.y);
+      const cv::Vec3d c = bilinear(img_, p.x, p.y) / gain.at(p.x, p.y);
+      pts.push_back(c);
+      acc += c;
       ++n;
     }
     out->visible[static_cast<size_t>(i)] = static_cast<double>(n) / kPointsPerSquare;
@@ -264,7 +322,7 @@ class Sampler {
   const Eigen::Isometry3d& X_CB_;
   const board::BoardGeometry& g_;
   Geometry sg_;
-  std::vector<cv::Point2d> px_;
+  std::vector<cv::Point2d> px_, px_centred_;
   std::array<double, 64> depth_{};
   std::vector<Mask> masks_;
 };
@@ -437,10 +495,13 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
   for (int i : order) {
     sampler.sample(i, gain, &s);
     const size_t k = static_cast<size_t>(i);
-    const cv::Vec3d x = s.colour[k];
-    std::array<double, 3> d = {distance(x, protos.empty[k], true),
-                               distance(x, protos.white, true),
-                               distance(x, protos.black, false)};
+    // Per class the median over the visible points of each point's distance, not the
+    // distance of the mean colour: a black piece's lit, specular top seen beside its dark
+    // body averages to a grey that is nearer "white piece in shadow" than black (the failure
+    // of the a8 rook in the generated set); the median follows the majority of the points.
+    std::array<double, 3> d = {median_distance(s.points[k], protos.empty[k], true),
+                               median_distance(s.points[k], protos.white, true),
+                               median_distance(s.points[k], protos.black, false, kBlackHighlight)};
     std::array<int, 3> idx = {0, 1, 2};
     std::sort(idx.begin(), idx.end(), [&](int a, int b) { return d[a] < d[b]; });
     auto& o = out.squares[k];

@@ -25,6 +25,9 @@ struct AccuracyOptions {
   double gradient_max = 0.3;   ///< brightness gradient drawn from [0, gradient_max]
   double jitter_max_m = 0.004; ///< off-centre piece placement
   double quad_decimate = 2.0;
+  /// When not empty, the frames of every refused or wrong ply are written there as
+  /// `g<game>_p<ply>_<k>.png` (k = 0 before, 1.. after) for inspection.
+  std::string failure_dir;
 };
 
 struct AccuracyReport {

@@ -3,8 +3,11 @@
 /// and the board pose.
 ///
 /// Sampling (where to look): for each square a short column of points around the centre of a
-/// piece's base, from the surface up to `column_height_m`, projected into the raw image with
-/// the full camera model. Looking at the base, not at the square's outline, is what keeps tall
+/// piece's base, moved 0.15 x the smallest base diameter toward the camera (so the rays enter a
+/// piece through its wall, not its top), from the surface up to `column_height_m`, projected
+/// into the raw image with the full camera model; the centred column is the fallback where the
+/// shifted one is mostly hidden. Each class is scored by the median over the points of the
+/// point's colour distance (robust to a highlight or a piece top covering part of the column). Looking at the base, not at the square's outline, is what keeps tall
 /// pieces in an oblique view from spilling into the squares behind them
 /// (research/chess_robots.md §3.2: "systems that look at an angle sample square regions offset
 /// towards the piece base"). Points hidden behind a taller piece standing nearer the camera
