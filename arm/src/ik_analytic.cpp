@@ -201,7 +201,12 @@ double atan2_fast_for_test(double y, double x) {
 CHESSARM_IK_CLONES void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double singular_tol,
                  const Vec6* q_seed, IkBranches& out) {
   // Target flange in the OPW frames (the AR4's are the model's own: skip the products).
-  const bool identity_frames = o.X_RO.matrix().isIdentity(0.0) && o.X_FE.matrix().isIdentity(0.0);
+  // (Bitwise against the identity: cheaper than Eigen's isIdentity, and -0.0 only costs the
+  // general path.)
+  static const Eigen::Matrix4d kIdentity = Eigen::Matrix4d::Identity();
+  const bool identity_frames =
+      std::memcmp(o.X_RO.matrix().data(), kIdentity.data(), sizeof(kIdentity)) == 0 &&
+      std::memcmp(o.X_FE.matrix().data(), kIdentity.data(), sizeof(kIdentity)) == 0;
   const Eigen::Isometry3d X = identity_frames ? X_RE : Eigen::Isometry3d(o.X_RO.inverse() * X_RE * o.X_FE.inverse());
   const Eigen::Matrix3d& R = X.linear();
   const double Cx = X.translation().x() - o.c4 * R(0, 2);
@@ -267,6 +272,7 @@ CHESSARM_IK_CLONES void opw_inverse(const OpwParameters& o, const Eigen::Isometr
     xs[18 + a] = -(R(0, 0) * t1.c + R(1, 0) * t1.s) * s23 - R(2, 0) * c23;
   }
   atan2_all(ys, xs, th);
+  const bool small_offsets = (o.offset_rad.array().abs() <= kPi).all();
 
   for (int a = 0; a < 4; ++a) {
     IkBranch& b0 = out.branch[static_cast<size_t>(a * 2)];
@@ -291,7 +297,17 @@ CHESSARM_IK_CLONES void opw_inverse(const OpwParameters& o, const Eigen::Isometr
     const double thb[2][6] = {{t1, t2, t3, t4, t5, t6}, {t1, t2, t3, t4 + kPi, -t5, t6 + kPi}};
     for (int w = 0; w < 2; ++w) {
       IkBranch& b = w == 0 ? b0 : b1;
-      for (int i = 0; i < 6; ++i) b.q[i] = wrap(o.sign[i] * (thb[w][i] + o.offset_rad[i]));
+      if (small_offsets) {
+        // th in [-pi, 2 pi], |offset| <= pi: within (-2 pi, 3 pi], two steps wrap it.
+        for (int i = 0; i < 6; ++i) {
+          double v = o.sign[i] * (thb[w][i] + o.offset_rad[i]);
+          v -= v > kPi ? 2 * kPi : 0.0;
+          v += v <= -kPi ? 2 * kPi : 0.0;
+          b.q[i] = v;
+        }
+      } else {
+        for (int i = 0; i < 6; ++i) b.q[i] = wrap(o.sign[i] * (thb[w][i] + o.offset_rad[i]));
+      }
     }
   }
 }
