@@ -53,13 +53,6 @@ inline Eigen::Matrix3d ry(double t) {
   return R;
 }
 
-// acos that tolerates rounding just outside [-1, 1]; NaN beyond that (unreachable).
-inline double acos_tol(double x) {
-  if (x > 1.0 && x < 1.0 + 1e-12) x = 1.0;
-  if (x < -1.0 && x > -1.0 - 1e-12) x = -1.0;
-  return std::acos(x);
-}
-
 }  // namespace
 
 std::string IkBranchLabel::text() const {
