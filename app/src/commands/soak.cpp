@@ -51,7 +51,12 @@ int run_soak(const Args& args) {
   o.hand_eye = p.get_or("hand-eye", "");
   o.exe = p.get_or("exe", "");
   if (auto t = p.get_double("timeout")) o.game_timeout_s = *t;
-  for (const std::string& k : p.get_all("kinds")) o.kinds.push_back(k);
+  for (const std::string& text : p.get_all("kinds")) {
+    std::stringstream in(text);
+    for (std::string k; std::getline(in, k, ',');) {
+      if (!k.empty()) o.kinds.push_back(k);
+    }
+  }
   try {
     (void)soak::schedule(o);
   } catch (const std::invalid_argument& e) {

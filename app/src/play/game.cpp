@@ -12,6 +12,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "calib/hand_eye.hpp"
 #include "chessarm/arm/kinematics.hpp"
@@ -422,6 +423,26 @@ class Session {
       if (auto rec = arm_->recover(r.error(), out_); !rec) {
         throw Abort{kPlayFailed, "arm link lost: " + rec.error().message};
       }
+      (void)settle();
+    }
+  }
+
+  /// After a fault: stops the arm again (a stop sent while the link was down never arrived)
+  /// and waits until the joints are at rest -- the firmware ramps a stop down at its
+  /// acceleration, so a pose read at once is several degrees short of where the arm stops
+  /// (found by `chessarm soak`: the continuation then started off the arm and tripped the
+  /// tracking check again). Returns the rest pose [rad]; gives up waiting after 5 s.
+  Expected<Eigen::VectorXd, arm::driver::DriverError> settle() {
+    (void)arm_->driver().stop();
+    auto prev = arm_->q();
+    if (!prev) return prev;
+    const auto t0 = Clock::now();
+    for (;;) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      auto cur = arm_->q();
+      if (!cur) return cur;
+      if ((*cur - *prev).cwiseAbs().maxCoeff() < 1e-4 || seconds_since(t0) > 5.0) return cur;
+      *prev = *cur;
     }
   }
 
@@ -459,7 +480,7 @@ class Session {
       if (auto r = arm_->recover(st.error(), out_); !r) {
         throw Abort{kPlayFailed, "arm link lost: " + r.error().message};
       }
-      auto q_now = arm_->q();
+      auto q_now = settle();
       if (!q_now) throw Abort{kPlayFailed, "arm: " + q_now.error().message};
       auto resumed = planner::resume_plan(pcfg_, position, plan, q_start, done, *q_now);
       if (!resumed) throw Abort{kPlayFailed, "cannot continue the move: " + resumed.error().message};

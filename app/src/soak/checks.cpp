@@ -168,10 +168,10 @@ void check_motions(const fs::path& dir, const GameRecord& record,
                         auto it = by_seq.find(m.original);
                         if (it == by_seq.end()) return false;
                         for (int k = 0; k < m.done; ++k) {
-                          if (it->second->plan.steps[static_cast<std::size_t>(k)].kind ==
-                              planner::PlanStep::Kind::kGripper) {
-                            return false;
-                          }
+                          // Only a grasp changes the world (an open with nothing held
+                          // does not), so before the first grasp the world is `fen`'s.
+                          const auto& st = it->second->plan.steps[static_cast<std::size_t>(k)];
+                          if (st.kind == planner::PlanStep::Kind::kGripper && st.grasp) return false;
                         }
                         return true;
                       }());

@@ -29,7 +29,7 @@ struct GameVerdict {
 /// - simulation ground truth (journal `sim_truth`): the person's true move equals the move
 ///   accepted from vision, and the true board after every ply equals the recorded FEN's;
 /// - every motion file (soak/motion_log.hpp): "move" plans and "resume" plans that start
-///   before any gripper action pass planner::verify in `base` with the recorded X_RB, tray
+///   before the first grasp pass planner::verify in `base` with the recorded X_RB, tray
 ///   and reserve; the others pass arm::check_limits and their tail equals the original plan;
 ///   every arm ply in the journal has its "move" file with the same move.
 /// `base` is the planner configuration the program ran with (AppConfig's planner section).

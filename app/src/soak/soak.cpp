@@ -392,7 +392,7 @@ class Runner {
         row.injected += f.injected;
         row.detected += f.detected;
         row.recovered += f.recovered;
-        if (f.recovered) row.worst_s = std::max(row.worst_s, f.recovery_s);
+        if (f.detected) row.worst_s = std::max(row.worst_s, f.recovery_s);
       }
     }
     static const std::map<std::string, std::string> measured = {
@@ -409,7 +409,7 @@ class Runner {
       char worst[32];
       std::snprintf(worst, sizeof worst, "%.2f", r.worst_s);
       t << "| " << k << " | " << r.scheduled << " | " << r.injected << " | " << r.detected << " | "
-        << r.recovered << " | " << (r.recovered ? worst : "-") << " | " << measured.at(k) << " |\n";
+        << r.recovered << " | " << (r.detected ? worst : "-") << " | " << measured.at(k) << " |\n";
     }
     t << "\n| game | seed | nodes | faults | result | plies | wall [s] | motions verified / limits only | violations |\n"
       << "|---:|---:|---:|---|---|---:|---:|---|---:|\n";
@@ -465,7 +465,7 @@ std::vector<GamePlan> schedule(const SoakOptions& o) {
     if (std::find(fault_kinds().begin(), fault_kinds().end(), k) == fault_kinds().end()) {
       std::string all;
       for (const auto& a : fault_kinds()) all += (all.empty() ? "" : ", ") + a;
-      throw std::invalid_argument("--faults: unknown kind '" + k + "' (kinds: " + all + ")");
+      throw std::invalid_argument("--kinds: unknown kind '" + k + "' (kinds: " + all + ")");
     }
   }
   if (o.max_plies < 2) throw std::invalid_argument("--max-plies = " + std::to_string(o.max_plies) + ": must be >= 2");
