@@ -325,8 +325,15 @@ CHESSARM_IK_CLONES Expected<IkBranches, IkError> ik_analytic(const RobotModel& m
                     "' has no OPW (ortho-parallel + spherical wrist) parameters; use ik_lm or ik_bfgs");
   if (!rigid_ok(X_target))
     return fail(IkErrorCode::kBadInput, "analytic IK: target pose is not finite or not a rigid transform");
-  const Eigen::Isometry3d X_RE =
-      options.target == IkTarget::kTool ? Eigen::Isometry3d(X_target * model.X_EG().inverse()) : X_target;
+  // Tool target: X_RE = X_RG X_EG^-1, i.e. R_RE = R_RG R_EG^T, p_RE = p_RG - R_RE p_EG
+  // (fixed-size products, no general Isometry inverse).
+  Eigen::Isometry3d X_RE = X_target;
+  if (options.target == IkTarget::kTool) {
+    const Eigen::Isometry3d& X_EG = model.X_EG();
+    const Eigen::Matrix3d R_RE = X_target.linear() * X_EG.linear().transpose();
+    X_RE.linear() = R_RE;
+    X_RE.translation() = X_target.translation() - R_RE * X_EG.translation();
+  }
   IkBranches out;
   detail::opw_inverse(*model.opw(), X_RE, options.wrist_singular_tol, options.q_seed, out);
   const JointLimits& L = model.limits();
