@@ -25,37 +25,11 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kSegment = 0.25;  // [s] trajectory time per RJ segment
 
-DriverError with_context(const DriverError& e, const std::string& context) {
-  return DriverError{e.code, context + ": " + e.message};
-}
-
-class Annin6Driver final : public ArmDriver {
+class Annin6Driver final : public SerialArmDriver {
  public:
-  Status<DriverError> connect(const std::string& device, const ConnectOptions& options) override {
-    options_ = options;
-    limits_ = options.limits ? *options.limits : ar4_joint_limits(options.model);
-    if (limits_.dof() != kAr4Joints) {
-      return fail(Code::kBadArgument, "connect: limits have " + std::to_string(limits_.dof()) +
-                                          " joints, the AR4 has 6");
-    }
-    SerialOptions so;
-    so.baud = options.baud > 0 ? options.baud : 9600;
-    if (auto s = transport_.open(device, so); !s) return s;
-    return handshake();
-  }
-  Status<DriverError> reconnect() override {
-    ok_ = false;
-    if (auto s = transport_.reconnect(); !s) return s;
-    return handshake();
-  }
-  void disconnect() override {
-    transport_.close();
-    ok_ = false;
-  }
-  bool connected() const override { return transport_.is_open() && ok_; }
-  const FirmwareInfo& firmware() const override { return info_; }
+  Annin6Driver() : SerialArmDriver(9600) {}
+
   Protocol protocol() const override { return Protocol::kAnnin6; }
-  std::uint64_t bytes_written() const override { return transport_.bytes_written(); }
 
   Status<DriverError> calibrate() override { return calibrate_joints({true, true, true, true, true, true}); }
 
@@ -107,19 +81,8 @@ class Annin6Driver final : public ArmDriver {
 
   Expected<StreamReport, DriverError> move_joints(const Eigen::VectorXd& q_goal,
                                                   double speed_fraction) override {
-    if (q_goal.size() != kAr4Joints) {
-      return fail(Code::kBadArgument, "move_joints: goal has " + std::to_string(q_goal.size()) +
-                                          " joints, the AR4 has 6");
-    }
-    if (!(speed_fraction > 0.0 && speed_fraction <= 1.0)) {
-      return fail(Code::kBadArgument, "move_joints: speed_fraction = " +
-                                          std::to_string(speed_fraction) + ": must be in (0, 1]");
-    }
-    JointTrajectory goal_only;
-    goal_only.points.push_back({0.0, q_goal, Eigen::VectorXd::Zero(kAr4Joints),
-                                Eigen::VectorXd::Zero(kAr4Joints)});
-    if (auto s = check_limits(goal_only, limits_); !s) {
-      return fail(Code::kTrajectoryRejected, "move_joints: goal " + s.error().message);
+    if (auto s = check_move_goal(q_goal, speed_fraction); !s) {
+      return Unexpected<DriverError>(s.error());
     }
     if (auto s = ready("move_joints"); !s) return Unexpected<DriverError>(s.error());
     const auto t0 = Clock::now();
@@ -218,16 +181,15 @@ class Annin6Driver final : public ArmDriver {
  private:
   Status<DriverError> ready(const char* what) const {
     if (!transport_.is_open()) return fail(Code::kNotConnected, std::string(what) + ": not connected");
-    if (!ok_) return fail(Code::kNotConnected, std::string(what) + ": no position reply yet (RP)");
+    if (!handshaken_) return fail(Code::kNotConnected, std::string(what) + ": no position reply yet (RP)");
     return {};
   }
 
-  Status<DriverError> handshake() {
-    ok_ = false;
-    ok_ = true;  // exchange() needs it; reset on failure
+  Status<DriverError> handshake() override {
+    handshaken_ = true;  // exchange() needs it; reset on failure
     auto p = exchange("RP\n", options_.reply_timeout, "handshake (RP)");
     if (!p) {
-      ok_ = false;
+      handshaken_ = false;
       if (p.error().code == Code::kTimeout) {
         return fail(Code::kTimeout, "the board at " + transport_.device() +
                                         " does not answer RP within " +
@@ -287,12 +249,6 @@ class Annin6Driver final : public ArmDriver {
     }
     return p;
   }
-
-  SerialTransport transport_;
-  ConnectOptions options_;
-  JointLimits limits_;
-  FirmwareInfo info_;
-  bool ok_ = false;
 };
 
 }  // namespace

@@ -1,5 +1,5 @@
-// Protocol-independent parts of the driver API: names, the gripper forwarder, point-to-point
-// trajectories, the factory.
+// Protocol-independent parts of the driver API: names, the gripper forwarder, the serial
+// drivers' shared connect/reconnect, point-to-point trajectories, the factory.
 #include "chessarm/arm/driver/arm_driver.hpp"
 
 #include <algorithm>
@@ -25,6 +25,55 @@ Status<DriverError> ArmDriver::gripper(const GripperCommand& command) {
     return fail(DriverErrorCode::kNoGripper, "no gripper link attached (connect the Nano first)");
   }
   return gripper_->command(command);
+}
+
+Status<DriverError> SerialArmDriver::connect(const std::string& device,
+                                             const ConnectOptions& options) {
+  options_ = options;
+  limits_ = options.limits ? *options.limits : ar4_joint_limits(options.model);
+  if (limits_.dof() != kAr4Joints) {
+    return fail(DriverErrorCode::kBadArgument, "connect: limits have " +
+                                                   std::to_string(limits_.dof()) +
+                                                   " joints, the AR4 has 6");
+  }
+  SerialOptions so;
+  so.baud = options.baud > 0 ? options.baud : default_baud_;
+  if (auto s = transport_.open(device, so); !s) return s;
+  handshaken_ = false;
+  return handshake();
+}
+
+Status<DriverError> SerialArmDriver::reconnect() {
+  handshaken_ = false;
+  if (auto s = transport_.reconnect(); !s) return s;
+  return handshake();
+}
+
+void SerialArmDriver::disconnect() {
+  transport_.close();
+  handshaken_ = false;
+}
+
+Status<DriverError> SerialArmDriver::check_move_goal(const Eigen::VectorXd& q_goal,
+                                                     double speed_fraction) const {
+  if (q_goal.size() != kAr4Joints) {
+    return fail(DriverErrorCode::kBadArgument, "move_joints: goal has " +
+                                                   std::to_string(q_goal.size()) +
+                                                   " joints, the AR4 has 6");
+  }
+  if (!(speed_fraction > 0.0 && speed_fraction <= 1.0)) {
+    return fail(DriverErrorCode::kBadArgument, "move_joints: speed_fraction = " +
+                                                   std::to_string(speed_fraction) +
+                                                   ": must be in (0, 1]");
+  }
+  // Refuse a goal outside the limits before anything is sent.
+  JointTrajectory goal_only;
+  goal_only.points.push_back({0.0, q_goal, Eigen::VectorXd::Zero(kAr4Joints),
+                              Eigen::VectorXd::Zero(kAr4Joints)});
+  if (auto s = check_limits(goal_only, limits_); !s) {
+    return fail(DriverErrorCode::kTrajectoryRejected, "move_joints: goal " + s.error().message);
+  }
+  return {};
 }
 
 std::unique_ptr<ArmDriver> make_arm_driver(Protocol protocol) {

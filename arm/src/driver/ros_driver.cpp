@@ -24,39 +24,11 @@ using Code = DriverErrorCode;
 using ms = std::chrono::milliseconds;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-DriverError with_context(const DriverError& e, const std::string& context) {
-  return DriverError{e.code, context + ": " + e.message};
-}
-
-class Ros21Driver final : public ArmDriver {
+class Ros21Driver final : public SerialArmDriver {
  public:
-  Status<DriverError> connect(const std::string& device, const ConnectOptions& options) override {
-    options_ = options;
-    limits_ = options.limits ? *options.limits : ar4_joint_limits(options.model);
-    if (limits_.dof() != kAr4Joints) {
-      return fail(Code::kBadArgument, "connect: limits have " + std::to_string(limits_.dof()) +
-                                          " joints, the AR4 has 6");
-    }
-    SerialOptions so;
-    so.baud = options.baud > 0 ? options.baud : 115200;
-    if (auto s = transport_.open(device, so); !s) return s;
-    return handshake();
-  }
+  Ros21Driver() : SerialArmDriver(115200) {}
 
-  Status<DriverError> reconnect() override {
-    handshaken_ = false;
-    if (auto s = transport_.reconnect(); !s) return s;
-    return handshake();
-  }
-
-  void disconnect() override {
-    transport_.close();
-    handshaken_ = false;
-  }
-  bool connected() const override { return transport_.is_open() && handshaken_; }
-  const FirmwareInfo& firmware() const override { return info_; }
   Protocol protocol() const override { return Protocol::kRos21; }
-  std::uint64_t bytes_written() const override { return transport_.bytes_written(); }
 
   Status<DriverError> calibrate() override {
     const std::string& seq = options_.calibration_sequence;
@@ -112,20 +84,8 @@ class Ros21Driver final : public ArmDriver {
 
   Expected<StreamReport, DriverError> move_joints(const Eigen::VectorXd& q_goal,
                                                   double speed_fraction) override {
-    if (q_goal.size() != kAr4Joints) {
-      return fail(Code::kBadArgument, "move_joints: goal has " + std::to_string(q_goal.size()) +
-                                          " joints, the AR4 has 6");
-    }
-    if (!(speed_fraction > 0.0 && speed_fraction <= 1.0)) {
-      return fail(Code::kBadArgument, "move_joints: speed_fraction = " +
-                                          std::to_string(speed_fraction) + ": must be in (0, 1]");
-    }
-    // Refuse a goal outside the limits before anything is sent.
-    JointTrajectory goal_only;
-    goal_only.points.push_back({0.0, q_goal, Eigen::VectorXd::Zero(kAr4Joints),
-                                Eigen::VectorXd::Zero(kAr4Joints)});
-    if (auto s = check_limits(goal_only, limits_); !s) {
-      return fail(Code::kTrajectoryRejected, "move_joints: goal " + s.error().message);
+    if (auto s = check_move_goal(q_goal, speed_fraction); !s) {
+      return Unexpected<DriverError>(s.error());
     }
     auto st = read_state();
     if (!st) return Unexpected<DriverError>(st.error());
@@ -177,7 +137,7 @@ class Ros21Driver final : public ArmDriver {
     return {};
   }
 
-  Status<DriverError> handshake() {
+  Status<DriverError> handshake() override {
     handshaken_ = false;
     transport_.flush_input();
     const std::string model = to_string(options_.model);
@@ -312,11 +272,6 @@ class Ros21Driver final : public ArmDriver {
     return actuator_deg_to_joint(options_.model, act);
   }
 
-  SerialTransport transport_;
-  ConnectOptions options_;
-  JointLimits limits_;
-  FirmwareInfo info_;
-  bool handshaken_ = false;
   std::string last_debug_, last_warning_;
 };
 
