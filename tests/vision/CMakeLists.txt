@@ -11,5 +11,6 @@ chessarm_add_test(vision
     image_io_test.cpp
     camera_calibration_test.cpp
     render_test.cpp
+    perception_test.cpp
   DEPS chessarm::vision
 )

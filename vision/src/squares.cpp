@@ -23,13 +23,21 @@ constexpr int kRingPoints = 8;
 // read 1.5-2.9x the black prototype in the generated set, while ivory in self-shadow stays
 // above ~3x it, and the remaining overlap is settled by chromaticity (ivory vs neutral).
 constexpr double kBlackHighlight = 2.5;
+// Rim check of a square read white (see classify): ring radius as a fraction of the smallest
+// base diameter, and the fraction of its visible points that must read black. Measured with
+// the play loop's camera (0.80 m high, rank 1 below it): black pieces on rank 1 read white in
+// 10 of 168 cases without the check, 3 with fraction 0.5, 0 with 0.4; no regression in the
+// replays and the generated sets (docs/vision_perception.md).
+constexpr bool kRimCheck = true;
+constexpr double kRimRadius = 0.42;
+constexpr double kRimFraction = 0.4;
 constexpr int kLayers = 3;
 constexpr int kPointsPerSquare = kLayers * (1 + 2 * kRingPoints);
 
 bool is_light(int index) { return ((index & 7) + (index >> 3)) % 2 == 1; }  // a1 is dark
 
 struct Geometry {
-  double column_height = 0, column_radius = 0, column_shift = 0, mask_height = 0, mask_radius = 0, max_height = 0;
+  double column_height = 0, column_radius = 0, column_shift = 0, min_base = 0, mask_height = 0, mask_radius = 0, max_height = 0;
 };
 
 Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o) {
@@ -47,6 +55,7 @@ Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o
   // best of 0, 0.15, 0.25 over the replays and the generated set (0.25 hides too much of
   // squares behind a nearer piece at 640x360).
   s.column_shift = 0.15 * d_min;
+  s.min_base = d_min;
   // Occlusion mask of a found piece: a cylinder of the widest base plus 3 mm for a piece
   // standing off-centre, as tall as the piece's measured height (Sampler::piece_height; at
   // least the shortest piece).
@@ -226,6 +235,23 @@ class Sampler {
 
   /// Marks square i occupied by a piece `height_m` tall: its slim silhouette hides what lies
   /// behind it.
+  /// The visible colours of a ring of `n` points at radius r_m around the centre of square
+  /// i, 1 mm above the surface.
+  std::vector<cv::Vec3d> base_ring(int i, double r_m, int n, const Gain& gain) const {
+    const auto c = g_.p_BS(Square(i));
+    std::vector<cv::Point3d> ring;
+    for (int k = 0; k < n; ++k) {
+      const double a = 2 * M_PI * k / n;
+      ring.emplace_back(c.x + r_m * std::cos(a), c.y + r_m * std::sin(a), 0.001);
+    }
+    std::vector<cv::Vec3d> out;
+    for (const auto& p : project_B(ring, X_CB_, camera_)) {
+      if (!inside(img_, p) || hidden(p, depth(i))) continue;
+      out.push_back(bilinear(img_, p.x, p.y) / gain.at(p.x, p.y));
+    }
+    return out;
+  }
+
   void add_mask(int i, double height_m) {
     const auto c = g_.p_BS(Square(i));
     std::vector<cv::Point3d> ring;
@@ -513,6 +539,22 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
     if (s.visible[k] == 0) {
       o.state = SquareState::kEmpty;
       o.confidence = 0;
+    }
+    if (kRimCheck && o.state == SquareState::kWhite) {
+      // Seen from nearly above, a black piece's flat top with the light's mirror reflection
+      // covers the whole base column and is a neutral grey like ivory in shadow. The rim of
+      // the base (tops are narrower than bases) still shows the black wall: if most of a
+      // ring at 0.42 x the smallest base diameter reads black (40 %), the piece is black.
+      const auto rim = sampler.base_ring(i, kRimRadius * sg.min_base, 16, gain);
+      int black = 0;
+      for (const auto& c : rim) {
+        const double db = distance(c, protos.black, false, kBlackHighlight);
+        black += db < distance(c, protos.white, true) && db < distance(c, protos.empty[k], true) ? 1 : 0;
+      }
+      if (rim.size() >= 8 && black >= static_cast<int>(kRimFraction * rim.size())) {
+        o.state = SquareState::kBlack;
+        o.confidence *= static_cast<double>(black) / rim.size();
+      }
     }
     if (o.state != SquareState::kEmpty) {
       const cv::Vec3d& own = o.state == SquareState::kWhite ? protos.white : protos.black;

@@ -1,0 +1,50 @@
+// vision: square-reading cases found by the generated accuracy set and the play loop (black
+// pieces whose lit, specular tops look like ivory in shadow), docs/vision_perception.md.
+#include <doctest/doctest.h>
+
+#include "chessarm/vision/renderer.hpp"
+#include "chessarm/vision/replay.hpp"
+#include "chessarm/vision/scene.hpp"
+#include "chessarm/vision/squares.hpp"
+#include "pose_fixture.hpp"
+
+using namespace chessarm;
+using namespace chessarm::vision;
+
+TEST_CASE("Squares: black pieces on rank 1 below the play camera read black, not white") {
+  // The play loop's sim camera (app_config.hpp): 0.80 m above a point 0.08 m in front of the
+  // board centre, so rank 1 is seen almost from above and a black piece's flat top with the
+  // light's mirror reflection covers its whole base column.
+  const auto cam = testing::sim_camera();
+  const board::BoardGeometry g;
+  const Eigen::Isometry3d X_CB = look_at({0.195, 0.115, 0.80}, {0.195, 0.195, 0.0});
+  const auto start = board::Position::start();
+  const auto pos = board::Position::from_fen("4k3/8/8/8/8/8/1K6/rnbq1bnr w - - 0 1").value();
+  int black_read = 0, squares = 0;
+  for (int seed = 0; seed < 12; seed += 2) {
+    RenderOptions ro;
+    ro.noise_sigma = 2;
+    ro.light_dir_B = {-0.3 + 0.05 * seed, -0.4, 1.0};
+    ro.light_intensity = 0.8 + 0.05 * seed;
+    ro.seed = static_cast<uint64_t>(seed);
+    const cv::Mat before = render(jittered_scene(start, g, 0.003, seed), cam, X_CB, ro);
+    const cv::Mat after = render(jittered_scene(pos, g, 0.003, seed + 100), cam, X_CB, ro);
+    const auto ref = make_reference(before, cam, X_CB, g, start);
+    const auto obs = observe_squares(after, cam, X_CB, g, &ref);
+    for (int file = 0; file < 8; ++file) {
+      if (file == 4) continue;  // e1 is empty
+      const auto s = board::Square::at(file, 0);
+      CAPTURE(seed);
+      CAPTURE(s.to_string());
+      CHECK(obs[s].state == SquareState::kBlack);
+      ++squares;
+      black_read += obs[s].state == SquareState::kBlack ? 1 : 0;
+    }
+    // The white pieces of the start position on the same rank still read white.
+    const auto obs_start = observe_squares(before, cam, X_CB, g, &ref);
+    for (int file = 0; file < 8; ++file) {
+      CHECK(obs_start[board::Square::at(file, 0)].state == SquareState::kWhite);
+    }
+  }
+  MESSAGE("black pieces on rank 1 read black: " << black_read << " of " << squares);
+}
