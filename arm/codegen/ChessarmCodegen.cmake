@@ -78,3 +78,19 @@ chessarm_generate_dynamics(_chessarm_ar4_mk1_cpp NAMESPACE ar4_mk1 ROBOT ar4-mk1
   HEADER_INCLUDE chessarm/arm/generated/ar4_mk1.hpp)
 chessarm_add_module(arm_generated
   SOURCES ${_chessarm_ar4_mk3_cpp} ${_chessarm_ar4_mk2_cpp} ${_chessarm_ar4_mk1_cpp})
+
+# chessarm_ginac_stats (with CHESSARM_BENCH, when GiNaC is installed): operation count of the
+# GiNaC-expanded inverse dynamics, for comparison with the generated code (docs/arm_dynamics.md).
+if(CHESSARM_BENCH)
+  find_path(CHESSARM_GINAC_INCLUDE ginac/ginac.h)
+  find_library(CHESSARM_GINAC_LIB ginac)
+  find_library(CHESSARM_CLN_LIB cln)
+  if(CHESSARM_GINAC_INCLUDE AND CHESSARM_GINAC_LIB AND CHESSARM_CLN_LIB)
+    add_executable(chessarm_ginac_stats ${CMAKE_CURRENT_LIST_DIR}/ginac_expand_stats.cpp)
+    target_include_directories(chessarm_ginac_stats PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../src
+                                                            ${CHESSARM_GINAC_INCLUDE})
+    target_link_libraries(chessarm_ginac_stats PRIVATE chessarm::arm ${CHESSARM_GINAC_LIB}
+                                                       ${CHESSARM_CLN_LIB})
+    chessarm_target_flags(chessarm_ginac_stats)
+  endif()
+endif()
