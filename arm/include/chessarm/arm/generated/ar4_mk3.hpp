@@ -9,7 +9,9 @@
 ///
 /// Frames and units: R robot base (x forward, z up), E flange (J6 face). Joint arrays have
 /// kDof = 6 entries in Annin's convention: q [rad], qd [rad/s], qdd [rad/s^2], tau [N m].
-/// Plain double arrays (no Eigen), no allocation, no exceptions, reentrant.
+/// Plain double arrays (no Eigen), no allocation, no exceptions, reentrant. Built with GCC on
+/// x86-64, each function exists as a baseline and an x86-64-v3 (AVX2 + FMA) variant, and the
+/// dynamic loader picks the one the CPU runs (an ifunc); results agree to rounding.
 ///
 /// Example:
 ///   double tau[6];
