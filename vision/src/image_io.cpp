@@ -76,7 +76,7 @@ Expected<cv::Mat, std::string> decode_image(const std::string& bytes) {
   }
   if (!size) return error(size.error());
   if (size->width == 0 || size->height == 0) return error("declares an empty image");
-  if (static_cast<long long>(size->width) * size->height > kMaxImagePixels) {
+  if (size->width > kMaxImagePixels / size->height) {  // w * h > max, without overflow
     return error("declares " + std::to_string(size->width) + " x " +
                  std::to_string(size->height) + " pixels: more than 8192 x 8192");
   }

@@ -30,6 +30,30 @@ Expected<double, std::string> to_real(const YAML::Node& n, const std::string& wh
   return v;
 }
 
+/// Scalars from these files name files, FENs and methods: control characters (a NUL above
+/// all) would not survive cv::FileStorage's writer and are never meant.
+Expected<std::string, std::string> to_text(const YAML::Node& n, const std::string& what) {
+  if (!n.IsScalar()) return error(what + " must be a string");
+  const std::string& v = n.Scalar();
+  for (const char c : v) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
+      return error(what + " contains a control character");
+    }
+  }
+  return v;
+}
+
+/// yaml-cpp throws on most queries of a node that does not exist; every accessor checks
+/// IsDefined() first, and this catches what is left (a conversion of a strange node).
+template <class F>
+auto guarded(const std::string& what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const YAML::Exception& e) {
+    return error(what + ": " + e.msg);
+  }
+}
+
 }  // namespace
 
 Expected<OpenCvYaml, std::string> OpenCvYaml::load(const std::string& path) {
@@ -55,97 +79,107 @@ Expected<OpenCvYaml, std::string> OpenCvYaml::parse(std::string_view text) {
   try {
     impl->root = YAML::Load(body);
   } catch (const YAML::Exception& e) {
-    return error("not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " + e.msg +
-                 ")");
+    return error("not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " + e.msg + ")");
   }
   if (!impl->root.IsMap()) return error("not a YAML mapping of keys to values");
   return OpenCvYaml(std::move(impl));
 }
 
 bool OpenCvYaml::has(std::string_view key) const {
-  const YAML::Node n = impl_->root[std::string(key)];
-  return n.IsDefined() && !n.IsNull();
+  try {
+    const YAML::Node n = impl_->root[std::string(key)];
+    return n.IsDefined() && !n.IsNull();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
 }
 
 Expected<int, std::string> OpenCvYaml::integer(std::string_view key) const {
-  const YAML::Node n = impl_->root[std::string(key)];
-  if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
-  int v = 0;
-  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v)) {
-    return error(quoted(key) + " must be an integer");
-  }
-  return v;
+  return guarded(quoted(key), [&]() -> Expected<int, std::string> {
+    const YAML::Node n = impl_->root[std::string(key)];
+    if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
+    int v = 0;
+    if (!n.IsScalar() || !YAML::convert<int>::decode(n, v)) {
+      return error(quoted(key) + " must be an integer");
+    }
+    return v;
+  });
 }
 
 Expected<double, std::string> OpenCvYaml::real(std::string_view key) const {
-  const YAML::Node n = impl_->root[std::string(key)];
-  if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
-  return to_real(n, quoted(key));
+  return guarded(quoted(key), [&]() -> Expected<double, std::string> {
+    const YAML::Node n = impl_->root[std::string(key)];
+    if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
+    return to_real(n, quoted(key));
+  });
 }
 
 Expected<std::string, std::string> OpenCvYaml::text(std::string_view key) const {
-  const YAML::Node n = impl_->root[std::string(key)];
-  if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
-  if (!n.IsScalar()) return error(quoted(key) + " must be a string");
-  return n.Scalar();
+  return guarded(quoted(key), [&]() -> Expected<std::string, std::string> {
+    const YAML::Node n = impl_->root[std::string(key)];
+    if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
+    return to_text(n, quoted(key));
+  });
 }
 
 Expected<std::vector<std::string>, std::string> OpenCvYaml::list(std::string_view key) const {
-  const YAML::Node n = impl_->root[std::string(key)];
-  std::vector<std::string> out;
-  if (!n.IsDefined() || n.IsNull()) return out;
-  if (!n.IsSequence()) return error(quoted(key) + " must be a list");
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    if (!n[i].IsScalar()) {
-      return error(quoted(key) + " entry " + std::to_string(i + 1) + " must be a string");
+  return guarded(quoted(key), [&]() -> Expected<std::vector<std::string>, std::string> {
+    const YAML::Node n = impl_->root[std::string(key)];
+    std::vector<std::string> out;
+    if (!n.IsDefined() || n.IsNull()) return out;
+    if (!n.IsSequence()) return error(quoted(key) + " must be a list");
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      auto v = to_text(n[i], quoted(key) + " entry " + std::to_string(i + 1));
+      if (!v) return error(v.error());
+      out.push_back(std::move(*v));
     }
-    out.push_back(n[i].Scalar());
-  }
-  return out;
+    return out;
+  });
 }
 
 Expected<cv::Mat, std::string> OpenCvYaml::matrix(std::string_view key, int max_elements) const {
-  const YAML::Node n = impl_->root[std::string(key)];
-  if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
-  YAML::Node data;
-  int rows = 1, cols = 0;
-  if (n.IsMap()) {
-    const YAML::Node r = n["rows"], c = n["cols"];
-    if (!r.IsScalar() || !c.IsScalar() || !YAML::convert<int>::decode(r, rows) ||
-        !YAML::convert<int>::decode(c, cols)) {
-      return error(quoted(key) + ": rows and cols must be integers");
+  return guarded(quoted(key), [&]() -> Expected<cv::Mat, std::string> {
+    const YAML::Node n = impl_->root[std::string(key)];
+    if (!n.IsDefined() || n.IsNull()) return error("missing key " + quoted(key));
+    int rows = 1, cols = 0;
+    if (n.IsMap()) {
+      const YAML::Node r = n["rows"], c = n["cols"];
+      if (!r.IsDefined() || !c.IsDefined() || !r.IsScalar() || !c.IsScalar() ||
+          !YAML::convert<int>::decode(r, rows) || !YAML::convert<int>::decode(c, cols)) {
+        return error(quoted(key) + ": rows and cols must be integers");
+      }
+      if (rows < 0 || cols < 0 || static_cast<long long>(rows) * cols > max_elements) {
+        return error(quoted(key) + " is " + std::to_string(rows) + "x" + std::to_string(cols) +
+                     ": at most " + std::to_string(max_elements) + " entries");
+      }
     }
-    if (rows < 0 || cols < 0 || static_cast<long long>(rows) * cols > max_elements) {
-      return error(quoted(key) + " is " + std::to_string(rows) + "x" + std::to_string(cols) +
-                   ": at most " + std::to_string(max_elements) + " entries");
+    const YAML::Node data = n.IsMap() ? n["data"] : n;
+    const bool no_data = !data.IsDefined() || data.IsNull();
+    if (n.IsMap() && rows * cols == 0 && no_data) return cv::Mat();
+    if (no_data || !data.IsSequence()) {
+      return error(quoted(key) + ": data must be a list of numbers");
     }
-    data = n["data"];
-    if (rows * cols == 0 && (!data.IsDefined() || data.IsNull())) return cv::Mat();
-  } else {
-    data = n;
-  }
-  if (!data.IsSequence()) return error(quoted(key) + ": data must be a list of numbers");
-  if (!n.IsMap()) {
-    if (data.size() > static_cast<std::size_t>(max_elements)) {
-      return error(quoted(key) + " has " + std::to_string(data.size()) +
-                   " entries: at most " + std::to_string(max_elements));
+    if (!n.IsMap()) {
+      if (data.size() > static_cast<std::size_t>(max_elements)) {
+        return error(quoted(key) + " has " + std::to_string(data.size()) + " entries: at most " +
+                     std::to_string(max_elements));
+      }
+      cols = static_cast<int>(data.size());
     }
-    cols = static_cast<int>(data.size());
-  }
-  if (data.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)) {
-    return error(quoted(key) + " declares " + std::to_string(rows) + "x" +
-                 std::to_string(cols) + " but holds " + std::to_string(data.size()) +
-                 " numbers");
-  }
-  if (rows * cols == 0) return cv::Mat();
-  cv::Mat m(rows, cols, CV_64F);
-  for (int i = 0; i < rows * cols; ++i) {
-    auto v = to_real(data[static_cast<std::size_t>(i)],
-                     quoted(key) + " entry " + std::to_string(i + 1));
-    if (!v) return error(v.error());
-    m.at<double>(i / cols, i % cols) = *v;
-  }
-  return m;
+    if (data.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)) {
+      return error(quoted(key) + " declares " + std::to_string(rows) + "x" + std::to_string(cols) +
+                   " but holds " + std::to_string(data.size()) + " numbers");
+    }
+    if (rows * cols == 0) return cv::Mat();
+    cv::Mat m(rows, cols, CV_64F);
+    for (int i = 0; i < rows * cols; ++i) {
+      auto v = to_real(data[static_cast<std::size_t>(i)],
+                       quoted(key) + " entry " + std::to_string(i + 1));
+      if (!v) return error(v.error());
+      m.at<double>(i / cols, i % cols) = *v;
+    }
+    return m;
+  });
 }
 
 }  // namespace chessarm::vision
