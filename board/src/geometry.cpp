@@ -56,6 +56,7 @@ std::vector<TagPlacement> BoardGeometry::default_tags(double square_size_m, doub
   const double xy[8][2] = {{lo, lo},  {hi, lo},  {hi, hi},  {lo, hi},
                            {mid, lo}, {hi, mid}, {mid, hi}, {lo, mid}};
   std::vector<TagPlacement> tags;
+  tags.reserve(8);
   for (int id = 0; id < 8; ++id) {
     tags.push_back({id, tag_size_m, {xy[id][0], xy[id][1], 0.0}, 0.0});
   }

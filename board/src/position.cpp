@@ -80,8 +80,7 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
     int file = 0;
     bool last_digit = false;
     int ranks_seen = 1;
-    for (size_t i = 0; i < placement.size(); ++i) {
-      const char c = placement[i];
+    for (const char& c : placement) {
       if (c == '/') {
         if (file != 8)
           return fen_fail(FenErrorCode::kPlacement, field,
@@ -110,7 +109,7 @@ Expected<Position, FenError> Position::from_fen(std::string_view fen) {
       const auto piece = Piece::from_char(c);
       if (!piece) {
         return fen_fail(FenErrorCode::kPlacement, field,
-                        "bad character " + quoted(std::string_view(&placement[i], 1)) +
+                        "bad character " + quoted(std::string_view(&c, 1)) +
                             " in rank " + std::to_string(rank + 1) +
                             " (pieces are PNBRQK/pnbrqk, empty squares digits 1-8)");
       }

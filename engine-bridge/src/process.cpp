@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -12,6 +11,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 
@@ -25,7 +25,7 @@ constexpr std::size_t kMaxDiscardBuffer = 1 << 20;
 // Poll period when no pidfd is available (kernels before 5.3).
 constexpr int kFallbackPollMs = 20;
 
-std::string errno_text(int err) { return std::string(std::strerror(err)); }
+std::string errno_text(int err) { return {std::strerror(err)}; }
 
 bool is_executable_file(const std::string& path) {
   struct stat st {};
@@ -98,7 +98,9 @@ Expected<std::string, ProcessError> ChildProcess::resolve(std::string_view path_
   }
   dirs.emplace_back("/usr/games");
   for (const auto& dir : dirs) {
-    const std::string candidate = dir + "/" + name;
+    std::string candidate = dir;
+    candidate += '/';
+    candidate += name;
     if (is_executable_file(candidate)) return candidate;
   }
   return fail(ProcessErrorCode::kNotFound,
@@ -152,6 +154,7 @@ Expected<std::unique_ptr<ChildProcess>, ProcessError> ChildProcess::spawn(
   argv_store.push_back(executable);
   argv_store.insert(argv_store.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(argv_store.size() + 1);
   for (auto& a : argv_store) argv.push_back(a.data());
   argv.push_back(nullptr);
 
