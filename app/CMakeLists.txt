@@ -26,6 +26,7 @@ add_library(chessarm_app STATIC
   src/game/record.cpp
   src/sim/world.cpp
   src/calib/hand_eye.cpp
+  src/calib/hand_eye_refine.cpp
   src/play/arm_link.cpp
   src/play/camera_source.cpp
   src/play/eyes.cpp

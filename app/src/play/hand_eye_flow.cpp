@@ -4,8 +4,10 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
-#include <random>
+#include <chrono>
 #include <cstdlib>
+#include <random>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 
 #include "chessarm/arm/ik.hpp"
@@ -83,9 +85,8 @@ void draw_tag(cv::Mat& image, const vision::CameraModel& camera, const Eigen::Is
   }
 }
 
-std::optional<Eigen::Isometry3d> measure_tag(const cv::Mat& image,
-                                             const vision::CameraModel& camera, int id,
-                                             double size_m) {
+std::optional<TagMeasurement> measure_tag(const cv::Mat& image, const vision::CameraModel& camera,
+                                          int id, double size_m) {
   static thread_local vision::TagDetector detector;
   const cv::Mat K(camera.K());
   auto det = detector.detect(image, {id}, K, camera.dist_coeffs());
@@ -107,10 +108,14 @@ std::optional<Eigen::Isometry3d> measure_tag(const cv::Mat& image,
   Eigen::Vector3d t;
   cv::cv2eigen(R, r);
   cv::cv2eigen(tvec, t);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = r;
-  X.translation() = t;
-  return X;
+  TagMeasurement m;
+  m.X_CT.linear() = r;
+  m.X_CT.translation() = t;
+  for (int k = 0; k < 4; ++k) {
+    m.corners_px[static_cast<std::size_t>(k)] = {d.corners_undistorted_px[static_cast<std::size_t>(k)].x,
+                                                 d.corners_undistorted_px[static_cast<std::size_t>(k)].y};
+  }
+  return m;
 }
 
 Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
@@ -133,6 +138,13 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
   vision::Renderer renderer;
   const Eigen::Isometry3d X_CB_true = X_RC_true.inverse() * config.X_RB;
   std::vector<HandEyeSample> samples;
+  std::vector<HandEyeCorners> corners;
+  Eigen::Matrix3d K;
+  K << camera.fx, camera.skew, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1;
+  const auto c_T = tag_corners_T(options.tag_size_m);
+  Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
+  double sq_sum = 0, corner_max = 0;
+  int corner_count = 0;
   auto q = arm.q();
   if (!q) return fail(Code::kSolveFailed, "arm: " + q.error().message);
   int tries = 0;
@@ -172,8 +184,20 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
         continue;
       }
     }
+    // The arm must stand still while the camera looks: the joints that go into X_RE are read
+    // before and after the image and must agree (a lagging or creeping arm would pair an
+    // image with the wrong flange pose). Settled = two reads 50 ms apart within 1e-3 rad (the
+    // emulated encoders read to ~0.01 deg).
     auto q_meas = arm.q();
     if (!q_meas) return fail(Code::kSolveFailed, "arm: " + q_meas.error().message);
+    for (int i = 0; i < 40; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      auto q_next = arm.q();
+      if (!q_next) return fail(Code::kSolveFailed, "arm: " + q_next.error().message);
+      const bool still = (*q_next - *q_meas).cwiseAbs().maxCoeff() < 1e-3;
+      q_meas = std::move(q_next);
+      if (still) break;
+    }
     q = *q_meas;
     // The camera's view: the world, plus the tag where the arm really holds it.
     vision::RenderOptions ro = render;
@@ -192,40 +216,108 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
       tmp += noise;
       tmp.convertTo(image, CV_8UC3);
     }
-    auto X_CT = measure_tag(image, camera, options.tag_id, options.tag_size_m);
+    auto q_after = arm.q();
+    if (!q_after) return fail(Code::kSolveFailed, "arm: " + q_after.error().message);
+    if ((*q_after - *q_meas).cwiseAbs().maxCoeff() >= 1e-3) {
+      log << "hand-eye: pose skipped: the arm moved while the camera looked ("
+          << (*q_after - *q_meas).cwiseAbs().maxCoeff() * 180 / M_PI << " deg)\n";
+      continue;
+    }
+    auto seen = measure_tag(image, camera, options.tag_id, options.tag_size_m);
     if (std::getenv("CHESSARM_DEBUG_HANDEYE")) {
       cv::imwrite("/tmp/handeye_" + std::to_string(tries) + ".png", image);
     }
-    if (!X_CT) continue;
+    if (!seen) continue;
+    // What the detector measured against the truth: the true corners projected into the ideal
+    // (undistorted) image, the image the detector's corners are undistorted into.
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d p_C = X_CT_true * c_T[static_cast<std::size_t>(k)];
+      const Eigen::Vector3d uvw = K * p_C;
+      const Eigen::Vector2d d = seen->corners_px[static_cast<std::size_t>(k)] - uvw.head<2>() / uvw.z();
+      offset_sum += d;
+      sq_sum += d.squaredNorm();
+      corner_max = std::max(corner_max, d.norm());
+      ++corner_count;
+    }
     // The tag sits on the tool; FK of the measured joints gives the flange.
-    const Eigen::Isometry3d X_RE = arm::fk(model, *q_meas);
-    samples.push_back({X_RE, *X_CT});
+    const Eigen::Isometry3d X_RE = arm::fk(model, 0.5 * (*q_meas + *q_after));
+    samples.push_back({X_RE, seen->X_CT});
+    corners.push_back({X_RE, seen->corners_px});
   }
   log << "hand-eye: measured the tag in " << samples.size() << " poses (" << tries
       << " candidates)\n";
   auto sol = solve_hand_eye(samples);
   if (!sol) return Unexpected(sol.error());
   HandEyeFlowResult out;
-  out.solutions = *sol;
-  out.X_RC = sol->front().X_RC;
   out.samples = static_cast<int>(samples.size());
+  if (corner_count > 0) {
+    out.corners.mean_offset_px = offset_sum / corner_count;
+    out.corners.rms_px = std::sqrt(sq_sum / corner_count);
+    out.corners.max_px = corner_max;
+  }
+  log << "hand-eye: detected tag corners vs truth: mean offset (" << out.corners.mean_offset_px.x()
+      << ", " << out.corners.mean_offset_px.y() << ") px, RMS " << out.corners.rms_px
+      << " px, max " << out.corners.max_px << " px\n";
+  // Refine from every closed-form solution; keep the lowest reprojection error (they normally
+  // all converge to the same minimum; a poor start may not).
+  std::optional<HandEyeRefinement> best;
+  std::string best_from;
+  if (options.refine) {
+    for (const HandEyeSolution& s : *sol) {
+      auto r = refine_hand_eye(corners, K, options.tag_size_m, s.X_RC, s.X_ET);
+      if (r && (!best || r->rms_px < best->rms_px)) {
+        best = *r;
+        best_from = s.method;
+      }
+    }
+  }
   for (const HandEyeSolution& s : *sol) {
+    out.solutions.push_back(s);
+    out.reprojection_rms_px.push_back(
+        hand_eye_reprojection_rms_px(corners, K, options.tag_size_m, s.X_RC, s.X_ET));
+  }
+  if (best) {
+    HandEyeSolution s;
+    s.method = "reprojection-lm";
+    s.X_RC = best->X_RC;
+    s.X_ET = best->X_ET;
+    const auto [rt, rr] = hand_eye_pose_residuals(samples, s.X_RC, s.X_ET);
+    s.residual_translation_m = rt;
+    s.residual_rotation_rad = rr;
+    out.solutions.insert(out.solutions.begin(), s);
+    out.reprojection_rms_px.insert(out.reprojection_rms_px.begin(), best->rms_px);
+    int used = 0;
+    for (bool u : best->used) used += u ? 1 : 0;
+    log << "hand-eye: reprojection refinement from " << best_from << ": " << best->initial_rms_px
+        << " -> " << best->rms_px << " px RMS over " << used << " of " << corners.size()
+        << " poses, " << best->iterations << " iterations, 1-sigma " << best->sigma_translation_m * 1e3
+        << " mm / " << best->sigma_rotation_rad * 180 / M_PI << " deg\n";
+    out.refinement = std::move(best);
+  } else if (options.refine) {
+    log << "hand-eye: the reprojection refinement failed from every start; keeping "
+        << sol->front().method << "\n";
+  }
+  out.X_RC = out.solutions.front().X_RC;
+  for (std::size_t i = 0; i < out.solutions.size(); ++i) {
+    const HandEyeSolution& s = out.solutions[i];
     const auto [dt, dr] = pose_difference(s.X_RC, X_RC_true);
     log << "  " << s.method << ": residual " << s.residual_translation_m * 1e3 << " mm / "
-        << s.residual_rotation_rad * 180 / M_PI << " deg; vs truth " << dt * 1e3 << " mm / "
+        << s.residual_rotation_rad * 180 / M_PI << " deg, reprojection "
+        << out.reprojection_rms_px[i] << " px; vs truth " << dt * 1e3 << " mm / "
         << dr * 180 / M_PI << " deg\n";
   }
   if (!options.out_path.empty()) {
+    const HandEyeSolution& s = out.solutions.front();
     HandEyeFile f;
     f.X_RC = out.X_RC;
-    f.method = sol->front().method;
-    f.residual_translation_m = sol->front().residual_translation_m;
-    f.residual_rotation_rad = sol->front().residual_rotation_rad;
+    f.method = s.method;
+    f.residual_translation_m = s.residual_translation_m;
+    f.residual_rotation_rad = s.residual_rotation_rad;
     f.samples = out.samples;
     const auto [dt, dr] = pose_difference(out.X_RC, X_RC_true);
     f.truth_translation_error_m = dt;
     f.truth_rotation_error_rad = dr;
-    if (auto s = save_hand_eye(options.out_path, f); !s) return Unexpected(s.error());
+    if (auto st = save_hand_eye(options.out_path, f); !st) return Unexpected(st.error());
     log << "hand-eye: saved " << options.out_path << " (" << f.method << ")\n";
   }
   return out;

@@ -10,10 +10,14 @@
 /// the simulated ground truth.
 
 #include <Eigen/Geometry>
+#include <array>
+#include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "calib/hand_eye.hpp"
+#include "calib/hand_eye_refine.hpp"
 #include "chessarm/board/position.hpp"
 #include "chessarm/planner/planner.hpp"
 #include "chessarm/vision/camera_model.hpp"
@@ -32,11 +36,30 @@ struct HandEyeFlowOptions {
   /// along z_G, printed face toward -z_G (up when the gripper points down).
   double tag_offset_m = 0.01;
   unsigned seed = 7;
+  /// Refine the closed-form solutions by LM on the corners' reprojection error (the saved
+  /// result is then "reprojection-lm"); false keeps the best closed-form method.
+  bool refine = true;
+};
+
+/// What the camera measured of the calibration tag, against the simulation's truth.
+struct TagCornerStats {
+  /// Mean of (detected - true projection) over all corners [px], undistorted image: a
+  /// detector's pixel-centre convention shows here (apriltag's corners are offset by about
+  /// +0.5 px unless corrected, docs/vision_perception.md).
+  Eigen::Vector2d mean_offset_px = Eigen::Vector2d::Zero();
+  double rms_px = 0;  ///< RMS of |detected - true projection| [px]
+  double max_px = 0;  ///< worst corner [px]
 };
 
 struct HandEyeFlowResult {
-  Eigen::Isometry3d X_RC = Eigen::Isometry3d::Identity();
-  std::vector<HandEyeSolution> solutions;  ///< every method, best first
+  Eigen::Isometry3d X_RC = Eigen::Isometry3d::Identity();  ///< the saved estimate [m]
+  /// Every closed-form method (calib/hand_eye.hpp) and, first, "reprojection-lm": the
+  /// maximum-likelihood refinement of the best of them (calib/hand_eye_refine.hpp).
+  std::vector<HandEyeSolution> solutions;
+  /// Per entry of `solutions`: RMS corner reprojection error of its X_RC, X_ET [px].
+  std::vector<double> reprojection_rms_px;
+  std::optional<HandEyeRefinement> refinement;  ///< empty if the refinement failed
+  TagCornerStats corners;                       ///< detected corners vs truth (simulation)
   int samples = 0;
 };
 
@@ -53,9 +76,14 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
 void draw_tag(cv::Mat& image, const vision::CameraModel& camera, const Eigen::Isometry3d& X_CT,
               const std::string& family, int id, double size_m);
 
+/// A single tag seen in an image.
+struct TagMeasurement {
+  Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();  ///< tag in camera (IPPE + LM) [m]
+  std::array<Eigen::Vector2d, 4> corners_px{};  ///< undistorted corners, tags.hpp order [px]
+};
+
 /// Measures a single tag's pose X_CT from an image (detection + IPPE + LM refinement).
-std::optional<Eigen::Isometry3d> measure_tag(const cv::Mat& image,
-                                             const vision::CameraModel& camera, int id,
-                                             double size_m);
+std::optional<TagMeasurement> measure_tag(const cv::Mat& image, const vision::CameraModel& camera,
+                                          int id, double size_m);
 
 }  // namespace chessarm::app
