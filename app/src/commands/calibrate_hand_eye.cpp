@@ -136,6 +136,13 @@ int run_calibrate_hand_eye(const Args& args) {
   const auto [rc_t, rc_r] = pose_difference(r->X_RC, X_RC_true);
   const auto [rb_t, rb_r] = pose_difference(X_RB, pcfg.X_RB);
   const auto [rb1_t, rb1_r] = pose_difference(X_RB_one, pcfg.X_RB);
+  // As the play loop uses it: the board lies flat on the table, keep position and heading.
+  Eigen::Isometry3d X_RB_flat = Eigen::Isometry3d::Identity();
+  X_RB_flat.linear() = Eigen::AngleAxisd(std::atan2(X_RB.linear()(1, 0), X_RB.linear()(0, 0)),
+                                         Eigen::Vector3d::UnitZ())
+                           .toRotationMatrix();
+  X_RB_flat.translation() = X_RB.translation();
+  const auto [rbf_t, rbf_r] = pose_difference(X_RB_flat, pcfg.X_RB);
   const TagCornerStats& cs = r->corners;
   if (p.has("json")) {
     nlohmann::json j;
@@ -165,6 +172,7 @@ int run_calibrate_hand_eye(const Args& args) {
                                  {"max_px", cs.max_px}};
     j["X_RC_error"] = {{"translation_m", rc_t}, {"rotation_rad", rc_r}};
     j["X_RB_error"] = {{"translation_m", rb_t}, {"rotation_rad", rb_r}};
+    j["X_RB_flat_error"] = {{"translation_m", rbf_t}, {"rotation_rad", rbf_r}};
     j["X_RB_single_frame_error"] = {{"translation_m", rb1_t}, {"rotation_rad", rb1_r}};
     j["board"] = {{"frames", frames.size()}, {"rms_px", board_rms_px},
                   {"tags", view->pose.tags_used.size()},
@@ -180,7 +188,9 @@ int run_calibrate_hand_eye(const Args& args) {
               << "X_RB (camera + X_RC) error vs truth: " << rb_t * 1e3 << " mm, "
               << rb_r * 180 / M_PI << " deg (" << view->pose.tags_used.size() << " tags, "
               << frames.size() << " frames, " << board_rms_px << " px; one frame: "
-              << rb1_t * 1e3 << " mm, " << rb1_r * 180 / M_PI << " deg)\n";
+              << rb1_t * 1e3 << " mm, " << rb1_r * 180 / M_PI << " deg)\n"
+              << "X_RB flattened to the table (as play uses it): " << rbf_t * 1e3 << " mm, "
+              << rbf_r * 180 / M_PI << " deg\n";
   }
   return 0;
 }
