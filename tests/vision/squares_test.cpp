@@ -85,7 +85,9 @@ TEST_CASE("Squares: reads start, middlegame and endgame positions from several v
       opt.seed = 11;
       const cv::Mat img = render_position(p, cam, camera_pose(g, v.h, v.back, v.side), opt);
       const auto obs = read(img, cam, g);
-      CHECK(check_reading(obs, p) <= 4);
+      // At most 5 hidden squares: in the endgame from the low side view the king on g7 stands
+      // behind the g6 pawn and g8 behind the king; both are reported hidden, not guessed.
+      CHECK(check_reading(obs, p) <= 5);
     }
   }
 }

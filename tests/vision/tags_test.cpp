@@ -110,3 +110,48 @@ TEST_CASE("Tags: ids outside the layout and weak decodes are rejected with the r
     CHECK(r->rejected[0].reason.find("< 1000.0") != std::string::npos);
   }
 }
+
+TEST_CASE("Tags: corners follow OpenCV's pixel convention (apriltag's +0.5 px removed)") {
+  // The renderer puts pixel centres at integer coordinates (docs/vision_render.md); with
+  // 3 x 3 supersampling the tag edges are area-averaged, so the mean corner offset against the
+  // projection of the known tag corners measures the convention, not aliasing.
+  const board::BoardGeometry g;
+  const CameraModel cam = sim_camera();
+  const auto X_CB = camera_pose(g, 0.60, 0.30);
+  SceneDescription scene = SceneDescription::from_position(fen("8/8/8/3k4/8/8/3K4/8 w - - 0 1"), g);
+  RenderOptions ro;
+  ro.supersample = 3;
+  const cv::Mat img = render(scene, cam, X_CB, ro);
+  TagDetector det;
+  auto r = det.detect(img, layout_ids(g), cv::Mat(cam.K()), cam.dist_coeffs());
+  REQUIRE(r);
+  REQUIRE(r->accepted.size() == 8);
+  double du = 0, dv = 0;
+  int n = 0;
+  for (const auto& d : r->accepted) {
+    for (const auto& t : g.tags) {
+      if (t.id != d.id) continue;
+      const auto c = board::BoardGeometry::tag_corners_B(t);
+      for (int k = 0; k < 4; ++k) {
+        const auto uv = cam.project(X_CB, Eigen::Vector3d(c[k].x, c[k].y, c[k].z));
+        REQUIRE(uv);
+        du += d.corners_px[k].x - uv->x();
+        dv += d.corners_px[k].y - uv->y();
+        ++n;
+      }
+    }
+  }
+  du /= n;
+  dv /= n;
+  MESSAGE("mean corner offset after the correction: du " << du << " px, dv " << dv << " px");
+  CHECK(std::abs(du) < 0.15);
+  CHECK(std::abs(dv) < 0.15);
+  // And the board pose from them.
+  auto pose = pose_from_tags(*r, cam, g);
+  REQUIRE(pose);
+  const double dt = (pose->X_CB.translation() - X_CB.translation()).norm();
+  const double da = Eigen::AngleAxisd(pose->X_CB.linear().transpose() * X_CB.linear()).angle();
+  MESSAGE("pose error: " << dt * 1000 << " mm, " << da * 180 / M_PI << " deg, RMS "
+                         << pose->rms_error_px << " px");
+  CHECK(dt < 0.002);
+}

@@ -293,6 +293,36 @@ class Sampler {
     return top + step;
   }
 
+  /// For a square whose base is hidden behind a nearer piece: the highest axis point above the
+  /// hidden part that shows a piece colour (a tall piece standing behind a short one) [m], or
+  /// nullopt when one of the two lowest visible axis points shows no piece.
+  template <class IsPiece>
+  std::optional<double> hidden_piece_height(int i, const Gain& gain, IsPiece is_piece) const {
+    const auto c = g_.p_BS(Square(i));
+    const double step = 0.004;
+    std::vector<cv::Point3d> axis;
+    for (double z = sg_.mask_height * 0.5; z <= sg_.max_height * 1.15; z += step) {
+      axis.emplace_back(c.x, c.y, z);
+    }
+    const auto px = project_B(axis, X_CB_, camera_);
+    std::optional<double> top;
+    int misses = 0, seen = 0;
+    for (size_t k = 0; k < px.size(); ++k) {
+      if (!inside(img_, px[k])) break;
+      if (hidden(px[k], depth(i))) continue;
+      ++seen;
+      if (is_piece(bilinear(img_, px[k].x, px[k].y) / gain.at(px[k].x, px[k].y))) {
+        top = axis[k].z + step;
+        misses = 0;
+      } else if (seen <= 2 || ++misses >= 3) {
+        // A piece standing here is continuous along its axis: the first visible points just
+        // above the occluder must show it (else it is a piece further back, seen past i).
+        break;
+      }
+    }
+    return top;
+  }
+
   bool hidden(const cv::Point2d& p, double depth_limit) const {
     const cv::Point2f pf(static_cast<float>(p.x), static_cast<float>(p.y));
     for (const auto& m : masks_) {
@@ -539,6 +569,19 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
     if (s.visible[k] == 0) {
       o.state = SquareState::kEmpty;
       o.confidence = 0;
+    }
+    if (s.visible[k] < 0.3) {
+      // Base hidden behind a nearer piece: a tall piece standing here still leans over the
+      // squares behind it. If its axis shows a piece above the occluder, mask it like a found
+      // piece, so those squares are read as hidden instead of as this piece (g8 behind a king
+      // on g7 behind a pawn on g6).
+      const auto h = sampler.hidden_piece_height(i, gain, [&](const cv::Vec3d& c) {
+        const double dw = distance(c, protos.white, true);
+        const double db = distance(c, protos.black, false, kBlackHighlight);
+        const double de = std::min(distance(c, light_mode, true), distance(c, dark_mode, true));
+        return std::min(dw, db) < de;
+      });
+      if (h) sampler.add_mask(i, *h);
     }
     if (kRimCheck && o.state == SquareState::kWhite) {
       // Seen from nearly above, a black piece's flat top with the light's mirror reflection

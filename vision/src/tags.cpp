@@ -33,6 +33,8 @@ const FamilyFns* family_fns(const std::string& name) {
   return it == table.end() ? nullptr : &it->second;
 }
 
+constexpr double kApriltagPixelOffset = 0.5;
+
 std::string fmt1(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", v);
@@ -131,8 +133,13 @@ Expected<TagDetections, Error<TagErrorCode>> TagDetector::detect(const cv::Mat& 
     d.id = det->id;
     d.hamming = det->hamming;
     d.decision_margin = det->decision_margin;
-    d.center_px = {det->c[0], det->c[1]};
-    for (int k = 0; k < 4; ++k) d.corners_px[k] = {det->p[k][0], det->p[k][1]};
+    // apriltag 3 puts the centre of the top-left pixel at (0.5, 0.5) (AprilRobotics/apriltag
+    // #121); OpenCV, CameraModel and the renderer put it at (0, 0). Measured on renders of
+    // known geometry: +0.49 / +0.45 px before this shift, tests/vision/tags_test.cpp.
+    d.center_px = {det->c[0] - kApriltagPixelOffset, det->c[1] - kApriltagPixelOffset};
+    for (int k = 0; k < 4; ++k) {
+      d.corners_px[k] = {det->p[k][0] - kApriltagPixelOffset, det->p[k][1] - kApriltagPixelOffset};
+    }
     d.corners_undistorted_px = d.corners_px;
     if (!expected_ids.empty() && expected_ids.count(d.id) == 0) {
       out.rejected.push_back({d.id, "id " + std::to_string(d.id) + " is not in the board layout"});

@@ -62,7 +62,9 @@ struct TagDetection {
   int id = -1;
   int hamming = 0;             ///< bits corrected
   double decision_margin = 0;  ///< apriltag's decoding confidence (larger is better)
-  /// Corners in the raw (distorted) image [px], order as drawn at the top of this file.
+  /// Corners in the raw (distorted) image [px], order as drawn at the top of this file, in
+  /// OpenCV's pixel convention (centre of the top-left pixel at (0, 0)): apriltag's own
+  /// coordinates minus 0.5 px (AprilRobotics/apriltag#121).
   std::array<cv::Point2d, 4> corners_px{};
   /// The same corners undistorted into the ideal pinhole image of the same camera matrix K
   /// [px]; equal to corners_px when no distortion was given.
