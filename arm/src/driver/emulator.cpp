@@ -421,12 +421,12 @@ void FirmwareEmulator::Impl::read_teensy() {
     if (nl == std::string::npos) break;
     std::string line = teensy.rx.substr(0, nl + 1);
     teensy.rx.erase(0, nl + 1);
-    on_teensy_line(std::move(line));
+    on_teensy_line(line);
   }
   if (teensy.rx.size() > 4096) teensy.rx.erase(0, teensy.rx.size() - 4096);
 }
 
-void FirmwareEmulator::Impl::on_teensy_line(std::string line) {
+void FirmwareEmulator::Impl::on_teensy_line(const std::string& line) {
   ++rx_lines;
   std::string logged = line;
   while (!logged.empty() && (logged.back() == '\n' || logged.back() == '\r')) logged.pop_back();

@@ -30,11 +30,11 @@ double to_float(const std::string& s) { return std::strtod(s.c_str(), nullptr); 
 // Trapezoidal progress s(u) in [0, 1] for u in [0, 1], 25 % ramps (peak speed 4/3 of mean).
 double trapezoid(double u) {
   u = std::clamp(u, 0.0, 1.0);
-  constexpr double r = 0.25;
-  const double vpk = 1.0 / (1.0 - r);
-  if (u < r) return 0.5 * vpk / r * u * u;
-  if (u > 1.0 - r) return 1.0 - 0.5 * vpk / r * (1.0 - u) * (1.0 - u);
-  return 0.5 * vpk * r + vpk * (u - r);
+  constexpr double kRamp = 0.25;
+  const double vpk = 1.0 / (1.0 - kRamp);
+  if (u < kRamp) return 0.5 * vpk / kRamp * u * u;
+  if (u > 1.0 - kRamp) return 1.0 - 0.5 * vpk / kRamp * (1.0 - u) * (1.0 - u);
+  return 0.5 * vpk * kRamp + vpk * (u - kRamp);
 }
 
 // Forward kinematics with Annin's standard DH table (ar4.md §1.1) -> X, Y, Z [mm] and

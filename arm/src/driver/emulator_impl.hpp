@@ -81,7 +81,7 @@ struct FirmwareEmulator::Impl {
   static void raw_write(const Pty& p, const std::string& bytes);
 
   // --- shared ---
-  void on_teensy_line(std::string line);  // line without '\n'
+  void on_teensy_line(const std::string& line);  // line without '\n'
   void apply_faults_for_line();
   std::array<double, 6> reported_deg() const;  // what the firmware believes [deg]
   Eigen::VectorXd true_q() const;

@@ -181,9 +181,9 @@ void FirmwareEmulator::Impl::ros_line(const std::string& line) {
     }
     const int type = seq[0] - '0';
     std::array<int, 6> order{};
-    for (int i = 0; i < 6; ++i) {
-      order[static_cast<std::size_t>(i)] = seq[static_cast<std::size_t>(i + 1)] - '0';
-      if (order[static_cast<std::size_t>(i)] < 0 || order[static_cast<std::size_t>(i)] > 5) {
+    for (std::size_t i = 0; i < 6; ++i) {
+      order[i] = seq[i + 1] - '0';
+      if (order[i] < 0 || order[i] > 5) {
         teensy_write("ER: Invalid calibration sequence.\r\n");
         return;
       }

@@ -33,8 +33,8 @@ std::string format(const char* fmt, ...) {
   const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
   va_end(ap);
   if (n < 0) return {};
-  return std::string(buf, static_cast<std::size_t>(n) < sizeof buf ? static_cast<std::size_t>(n)
-                                                                    : sizeof buf - 1);
+  return {buf, static_cast<std::size_t>(n) < sizeof buf ? static_cast<std::size_t>(n)
+                                                        : sizeof buf - 1};
 }
 
 std::string lettered(const std::array<double, 6>& values, int decimals) {
@@ -98,15 +98,15 @@ bool parse_annin_position(std::string_view text, AnninPosition& out) {
     fields[static_cast<std::size_t>(i)] = text.substr(pos, end - pos);
     pos = end;
   }
-  for (int i = 0; i < 6; ++i) {
-    if (!parse_number(fields[static_cast<std::size_t>(i)], out.joints_deg[static_cast<std::size_t>(i)])) return false;
-    if (!parse_number(fields[static_cast<std::size_t>(i + 6)], out.pose[static_cast<std::size_t>(i)])) return false;
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (!parse_number(fields[i], out.joints_deg[i])) return false;
+    if (!parse_number(fields[i + 6], out.pose[i])) return false;
   }
   out.speed_violation = std::string(fields[12]);
   out.debug = std::string(fields[13]);
   out.flag = std::string(fields[14]);
-  for (int i = 0; i < 3; ++i) {
-    if (!parse_number(fields[static_cast<std::size_t>(15 + i)], out.external[static_cast<std::size_t>(i)])) return false;
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!parse_number(fields[15 + i], out.external[i])) return false;
   }
   if (out.speed_violation != "0" && out.speed_violation != "1") return false;
   return true;
