@@ -10,3 +10,7 @@ target_compile_definitions(test_integration PRIVATE
   CHESSARM_EXE="$<TARGET_FILE:chessarm>" SCRIPTED_UCI_EXE="$<TARGET_FILE:scripted_uci>")
 # chessarm soak: schedule and process bookkeeping, a short soak (1 game, kill -9 + resume) and
 # the checks on tampered records; the longer soak is labelled slow.
+chessarm_add_test(soak SERIAL SOURCES soak_test.cpp
+  DEPS chessarm_app nlohmann_json::nlohmann_json)
+add_dependencies(test_soak chessarm)
+target_compile_definitions(test_soak PRIVATE CHESSARM_EXE="$<TARGET_FILE:chessarm>")
