@@ -163,7 +163,7 @@ TEST_CASE("Soak: a game's process group is found in /proc until it is killed") {
   CHECK(soak::processes_in_group_or_child_of(0, ::getpid()).empty());
 }
 
-TEST_CASE("Soak: a short soak with kill -9 passes; its checks catch every tampered record") {
+TEST_CASE("Soak: a short soak with kill -9 passes and its checks catch every tampered record") {
   const fs::path& game = short_soak_dir();
   const soak::GameVerdict ok = check(game);
   INFO(joined(ok.violations));
