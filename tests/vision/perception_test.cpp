@@ -6,6 +6,7 @@
 #include "chessarm/vision/replay.hpp"
 #include "chessarm/vision/scene.hpp"
 #include "chessarm/vision/squares.hpp"
+#include "chessarm/vision/stability.hpp"
 #include "pose_fixture.hpp"
 
 using namespace chessarm;
@@ -47,4 +48,44 @@ TEST_CASE("Squares: black pieces on rank 1 below the play camera read black, not
     }
   }
   MESSAGE("black pieces on rank 1 read black: " << black_read << " of " << squares);
+}
+
+TEST_CASE("Stability: a hand held still over the board is 'hand in view', the board alone is stable") {
+  const auto cam = testing::sim_camera();
+  const board::BoardGeometry g;
+  const double L = g.outer_size_m();
+  const Eigen::Isometry3d X_CB = look_at({L / 2 + 0.05, L / 2 - 0.2, 0.7}, {L / 2, L / 2, 0});
+  const auto start = board::Position::start();
+  const auto mid = board::Position::from_fen(
+                       "r1bq1rk1/pp2bppp/2n1pn2/3p4/2PP4/2N1PN2/PP3PPP/R2QKB1R w KQ - 0 8")
+                       .value();
+  for (int seed = 0; seed < 3; ++seed) {
+    CAPTURE(seed);
+    RenderOptions ro;
+    ro.noise_sigma = 1 + seed;
+    ro.light_dir_B = {-0.5 + 0.4 * seed, -0.4, 1.0};
+    ro.light_intensity = 0.7 + 0.2 * seed;
+    ro.ambient = 0.3;
+    ro.seed = static_cast<uint64_t>(seed);
+    const auto ref = make_reference(render(jittered_scene(start, g, 0.003, seed), cam, X_CB, ro),
+                                    cam, X_CB, g, start);
+    SceneDescription scene = jittered_scene(mid, g, 0.003, seed + 50);
+    const auto board_only = observe_squares(render(scene, cam, X_CB, ro), cam, X_CB, g, &ref);
+    Occluder hand;
+    hand.p_B_palm = Eigen::Vector3d(0.12 + 0.06 * seed, 0.14, 0.10 + 0.02 * seed);
+    scene.occluder = hand;
+    const auto with_hand = observe_squares(render(scene, cam, X_CB, ro), cam, X_CB, g, &ref);
+
+    StabilityOptions so{2, 0.002, 0.3, 64};
+    so.max_misfit_squares = 4;  // opt-in (stability.hpp)
+    StabilityFilter still(so);
+    still.push(board_only, 0.0);
+    CHECK(still.push(board_only, 0.0) == StabilityState::kStable);
+    // The same hand frame twice with no motion between them: motion alone would call it
+    // stable.
+    StabilityFilter f(so);
+    f.push(with_hand, 0.0);
+    CHECK(f.push(with_hand, 0.0) == StabilityState::kOccluded);
+    CHECK(f.reason().find("hand in view, waiting") == 0);
+  }
 }

@@ -564,6 +564,7 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
     o.visible_fraction = s.visible[k];
     o.state = static_cast<SquareState>(idx[0]);
     const double margin = d[idx[1]] - d[idx[0]];
+    o.fit_distance = s.visible[k] > 0 ? d[idx[0]] : 0.0;
     o.confidence = (1.0 - std::exp(-margin / options.confidence_scale)) *
                    std::min(1.0, s.visible[k] / 0.3);
     if (s.visible[k] == 0) {

@@ -55,6 +55,14 @@ void StabilityOptions::validate() const {
     throw std::invalid_argument("stability.max_unreadable = " + std::to_string(max_unreadable) +
                                 ": must be in [0, 64]");
   }
+  if (!(misfit_distance > 0)) {
+    throw std::invalid_argument("stability.misfit_distance = " + std::to_string(misfit_distance) +
+                                ": must be > 0");
+  }
+  if (max_misfit_squares < 0 || max_misfit_squares > 64) {
+    throw std::invalid_argument("stability.max_misfit_squares = " +
+                                std::to_string(max_misfit_squares) + ": must be in [0, 64]");
+  }
   if (!(min_confidence >= 0 && min_confidence <= 1)) {
     throw std::invalid_argument("stability.min_confidence = " + std::to_string(min_confidence) +
                                 ": must be in [0, 1]");
@@ -91,6 +99,24 @@ StabilityState StabilityFilter::push(const SquareObservations& obs, double motio
                     100 * m, 100 * options_.max_motion);
       reason_ = buf;
       return state_;
+    }
+  }
+  if (options_.max_misfit_squares > 0) {
+    for (const auto& f : frames_) {
+      int misfit = 0;
+      std::string which;
+      for (int i = 0; i < 64; ++i) {
+        if (f.squares[static_cast<size_t>(i)].fit_distance > options_.misfit_distance) {
+          if (++misfit <= 4) which += " " + board::Square(i).to_string();
+        }
+      }
+      if (misfit >= options_.max_misfit_squares) {
+        state_ = StabilityState::kOccluded;
+        reason_ = "hand in view, waiting: " + std::to_string(misfit) +
+                  " squares look like neither an empty square nor a piece (" + which.substr(1) +
+                  (misfit > 4 ? ", ..." : "") + ")";
+        return state_;
+      }
     }
   }
   if (frames_.size() < window) {

@@ -46,6 +46,10 @@ struct SquareObservation {
   /// Fraction of the sample points that were visible (not hidden by nearer pieces, inside the
   /// image) [0, 1].
   double visible_fraction = 0.0;
+  /// Colour distance of the sample points to the best-fitting class (median over the points,
+  /// squares.cpp): how well the square looks like an empty square or a piece at all. Large for
+  /// something that is neither (a hand). 0 when not measured (parse, from_position).
+  double fit_distance = 0.0;
 };
 
 /// All 64 squares, indexed by board::Square::index() (a1 = 0 ... h8 = 63).

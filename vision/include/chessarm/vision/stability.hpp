@@ -33,6 +33,16 @@ struct StabilityOptions {
   /// More unreadable squares than this in any frame of the window = something covers the
   /// board: wait.
   int max_unreadable = 8;
+  /// A square whose best class still fits worse than this colour distance
+  /// (SquareObservation::fit_distance) looks like neither an empty square nor a piece.
+  /// Measured (docs/vision_perception.md): normal frames have 0-2 squares above 80, frames
+  /// with the renderer's hand over the board 6-8.
+  double misfit_distance = 80.0;
+  /// This many misfit squares or more in any frame of the window = something that is not a
+  /// piece (a hand) is over the board, even if it does not move: wait. 0 disables the test.
+  /// Off by default: with 4 it also fired on normal frames of the bright `italian_daylight`
+  /// replay (not calibrated enough to be on everywhere; docs/vision_perception.md).
+  int max_misfit_squares = 0;
   /// @throws std::invalid_argument
   void validate() const;
 };
@@ -41,7 +51,8 @@ enum class StabilityState {
   kStable,    ///< the last `window` frames agree on every readable square, no motion
   kSettling,  ///< not enough agreeing frames yet
   kMotion,    ///< motion in the board area (hand in view): wait
-  kUnreadable ///< more than max_unreadable squares unreadable (occluded): wait
+  kUnreadable, ///< more than max_unreadable squares unreadable (occluded): wait
+  kOccluded   ///< squares that fit neither empty nor a piece (a hand held still): wait
 };
 
 /// Feeds frames one by one; stable() says when the observation can be used.
