@@ -26,6 +26,9 @@ chessarm_add_fuzzer(firmware SOURCES fuzz_firmware.cpp DEPS chessarm::arm
                     PRIVATE_INCLUDES ${PROJECT_SOURCE_DIR}/arm/src)
 chessarm_add_fuzzer(urdf SOURCES fuzz_urdf.cpp DEPS chessarm::arm)
 chessarm_add_fuzzer(camera SOURCES fuzz_camera.cpp DEPS chessarm::vision)
+chessarm_add_fuzzer(manifest SOURCES fuzz_manifest.cpp DEPS chessarm::vision)
+chessarm_add_fuzzer(image SOURCES fuzz_image.cpp DEPS chessarm::vision)
+chessarm_add_fuzzer(config SOURCES fuzz_config.cpp DEPS chessarm_app_config)
 
 get_property(_fuzzers GLOBAL PROPERTY CHESSARM_FUZZERS)
 add_custom_target(fuzzers DEPENDS ${_fuzzers})

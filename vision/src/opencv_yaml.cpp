@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -31,7 +32,7 @@ Expected<double, std::string> to_real(const YAML::Node& n, const std::string& wh
 }
 
 /// Scalars from these files name files, FENs and methods: control characters (a NUL above
-/// all) would not survive cv::FileStorage's writer and are never meant.
+/// all) and outer spaces would not survive cv::FileStorage's writer and are never meant.
 Expected<std::string, std::string> to_text(const YAML::Node& n, const std::string& what) {
   if (!n.IsScalar()) return error(what + " must be a string");
   const std::string& v = n.Scalar();
@@ -39,6 +40,10 @@ Expected<std::string, std::string> to_text(const YAML::Node& n, const std::strin
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
       return error(what + " contains a control character");
     }
+  }
+  // cv::FileStorage writes such a string unquoted, and YAML drops the space on reading.
+  if (!v.empty() && (v.front() == ' ' || v.back() == ' ')) {
+    return error(what + " begins or ends with a space");
   }
   return v;
 }
@@ -57,13 +62,15 @@ auto guarded(const std::string& what, F&& f) -> decltype(f()) {
 }  // namespace
 
 Expected<OpenCvYaml, std::string> OpenCvYaml::load(const std::string& path) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec) return error("cannot be opened for reading");
+  if (bytes > kMaxFileBytes) return error("larger than 1 MiB: not a calibration file");
   std::ifstream in(path, std::ios::binary);
   if (!in) return error("cannot be opened for reading");
-  std::string text;
-  text.resize(kMaxFileBytes + 1);
+  std::string text(static_cast<std::size_t>(bytes), '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<std::size_t>(in.gcount()));
-  if (text.size() > kMaxFileBytes) return error("larger than 1 MiB: not a calibration file");
   return parse(text);
 }
 

@@ -1,0 +1,56 @@
+# chessarm play: every configuration key with its default. Units are in the key names
+# (_m metres, _ms milliseconds); a key that is not listed here is an error.
+game:
+  person_color: white        # white | black
+  game_dir: ""               # "" = games/<date-time>; hand_eye.yaml is looked for beside it
+  max_plies: 400
+  resign_cp: 0               # > 0: the arm resigns below -resign_cp for resign_moves moves
+  resign_moves: 3
+  confirm: false             # ask the person to confirm each move read by the camera
+  opponent: engine           # simulated person: engine | script | stdin
+  script: ""                 # moves file for opponent: script (SAN or UCI, one person move each)
+  opponent_skill: 20         # Stockfish Skill Level of the simulated person (< 20 is not reproducible)
+  opponent_nodes: 300        # node budget per move of the simulated person (it weakens the person)
+  think_frames: 2            # frames the simulated person thinks before reaching for a piece
+engine:
+  path: stockfish            # path or name ($PATH, then /usr/games)
+  elo: 0                     # 0 = full strength, else UCI_Elo or Skill Level
+  movetime_ms: 200           # per move, unless nodes > 0
+  nodes: 0                   # > 0: fixed node budget, ucinewgame per move (reproducible games)
+  options: {}                # extra UCI options, e.g. {Hash: 64, Threads: 1}
+arm:
+  serial: ""                 # "" = simulated arm (firmware emulator on a pty); else /dev/ttyACM0
+  gripper_serial: ""         # the gripper Nano, e.g. /dev/ttyUSB0
+  protocol: ros-2.1          # ros-2.1 | annin-6
+  model: mk3                 # mk1 | mk2 | mk3
+  baud: 0                    # 0 = the protocol's default
+  speed: 3.0                 # simulation: simulated seconds per wall second
+  calibrate: false           # limit-switch calibration at start-up
+camera:
+  source: ""                 # "" = simulated camera; else a device index ("0") or a URL
+  calibration: assets/cameras/sim_1280x720.yaml
+  hand_eye: ""               # X_RC from `chessarm calibrate hand-eye`; "" = beside game_dir
+sim:
+  seed: 1
+  noise_sigma: 2.0           # sensor noise [grey levels]
+  light_intensity: 1.0
+  light_dir_B: [-0.3, -0.4, 1.0]
+  placement_noise_m: 0.002   # how carelessly the simulated person puts pieces down
+  camera_eye_B: [0.195, 0.115, 0.80]     # true camera position in the board frame [m]
+  camera_target_B: [0.195, 0.195, 0.0]   # the point it looks at [m]
+board:
+  square_size_m: 0.040
+  border_width_m: 0.035
+  thickness_m: 0.012
+  tag_size_m: 0.025
+  tag_family: tag36h11
+  # tags: [{id: 0, size_m: 0.025, x_m: 0.0175, y_m: 0.0175, yaw_deg: 0}, ...]
+  #   an explicit tag layout in the board frame B (tag centres); default: ids 0-7 at the
+  #   corners and edge midpoints of the border, tag_size_m each
+  # pieces: {pawn: {height_m: ..., grasp_height_m: ..., base_diameter_m: ..., grasp_diameter_m: ...}, ...}
+planner:
+  board_pose: {x_centre_m: 0.40, y_offset_m: -0.03}  # board centre in front of J1 / to its left
+  transit_margin_m: 0.02
+  finger_clearance_m: 0.004
+  blend_radius_rad: 0.15
+  home_height_m: 0.12
