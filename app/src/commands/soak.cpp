@@ -14,8 +14,9 @@ int run_soak(const Args& args) {
                    "emulator on a pty, rendered camera) with faults injected at plies drawn from "
                    "the seed, including kill -9 of the whole program and --resume; then check "
                    "each record independently (PGN = journal, legal and complete; vision never "
-                   "accepted a wrong move; every streamed trajectory passes the planner's "
-                   "re-check; nothing left running) and print a table.\nExit codes: 0 no "
+                   "accepted a wrong move; every streamed trajectory passes an independent "
+                   "re-check: limits and continuity always, collisions for every move plan and "
+                   "every continuation before its first grasp; nothing left running) and print a table.\nExit codes: 0 no "
                    "violation, 1 a violation, 2 bad input.");
   p.option("games", "N", "number of games", "1")
       .option("seed", "S", "seed of the fault schedule and the games", "1")

@@ -164,6 +164,16 @@ void check_motions(const fs::path& dir, const GameRecord& record,
       v.violations.push_back(where + ": bad FEN: " + pos.error().message);
       continue;
     }
+    if (m.kind == "resume") {
+      auto it = by_seq.find(m.original);
+      if (it != by_seq.end() &&
+          (m.done < 0 || static_cast<std::size_t>(m.done) > it->second->plan.steps.size())) {
+        v.violations.push_back(where + ": done = " + std::to_string(m.done) +
+                               " steps of a plan of " +
+                               std::to_string(it->second->plan.steps.size()));
+        continue;
+      }
+    }
     const bool full = m.kind == "move" || (m.kind == "resume" && [&] {
                         auto it = by_seq.find(m.original);
                         if (it == by_seq.end()) return false;

@@ -109,8 +109,14 @@ MotionRecord motion_record_from_json(const nlohmann::json& j) {
       for (int k = 0; k < 4; ++k) r.X_RB(i, k) = X[static_cast<std::size_t>(4 * i + k)].get<double>();
     }
     for (const auto& t : j.at("tray")) {
-      r.tray.push_back(t.is_null() ? std::nullopt
-                                   : board::Piece::from_char(t.get<std::string>().at(0)));
+      if (t.is_null()) {
+        r.tray.push_back(std::nullopt);
+        continue;
+      }
+      const std::string c = t.get<std::string>();
+      const auto piece = c.size() == 1 ? board::Piece::from_char(c[0]) : std::nullopt;
+      if (!piece) throw std::invalid_argument("tray: '" + c + "' is not a piece letter");
+      r.tray.push_back(piece);
     }
     for (const auto& b : j.at("reserve")) r.reserve.push_back(b.get<bool>());
     r.plan.person_request = j.value("person_request", "");

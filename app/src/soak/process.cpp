@@ -33,6 +33,9 @@ pid_t spawn_group(const std::string& exe, const std::vector<std::string>& args,
       ::dup2(fd, 2);
     }
     if (null >= 0) ::dup2(null, 0);
+    // Nothing else of the soak's reaches the game: not these two descriptors, not the files
+    // other games' threads have open at this moment (std::ofstream sets no O_CLOEXEC).
+    ::close_range(3, ~0U, 0);
     ::execv(exe.c_str(), argv.data());
     ::_exit(127);
   }

@@ -16,8 +16,8 @@ namespace chessarm::app::soak {
 pid_t spawn_group(const std::string& exe, const std::vector<std::string>& args,
                   const std::filesystem::path& log);
 
-/// Waits for `pid` at most `timeout_s` [s]; returns the exit code (128 + signal when killed)
-/// or -1 on timeout (the child keeps running).
+/// Waits for `pid` at most `timeout_s` [s]; returns the exit code (128 + signal when killed),
+/// -1 on timeout (the child keeps running) or -2 when waitpid fails (not our child any more).
 int wait_exit(pid_t pid, double timeout_s);
 
 /// SIGKILL to every process of group `pgid`.
@@ -32,7 +32,8 @@ struct ProcInfo {
   std::string comm;
 };
 
-/// Every process whose process group is `pgid`, or whose parent is `parent` (0 = any).
+/// Every process whose process group is `pgid`, or whose parent is `parent` (0 = no parent
+/// test).
 std::vector<ProcInfo> processes_in_group_or_child_of(pid_t pgid, pid_t parent);
 /// The pty handles (/dev/ptmx, /dev/pts/N) among this process's open descriptors.
 std::vector<std::string> own_pty_fds();

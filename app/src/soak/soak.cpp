@@ -332,10 +332,13 @@ class Runner {
       (void)wait_exit(pid, 10);
       run.violations.push_back("timed out after " + std::to_string(static_cast<int>(timeout)) +
                                " s (killed)");
+    } else if (rc == -2) {
+      kill_group(pid);
+      run.violations.push_back("lost track of the game process (waitpid failed; group killed)");
     }
     run.exit_code = rc;
     run.wall_s = since(t0);
-    if (rc != -1 && rc != 0 && rc != 5) {
+    if (rc >= 0 && rc != 0 && rc != 5) {
       run.violations.push_back("chessarm play exited " + std::to_string(rc) + ": " + last_error(log));
     }
 
