@@ -18,8 +18,10 @@
 
 // Baseline x86-64 and x86-64-v3 (AVX2 + FMA) variants of the hot functions, picked at load
 // time by the CPU (GCC target_clones, an ifunc; the scheme of the generated dynamics,
-// docs/arm_dynamics.md).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__)
+// docs/arm_dynamics.md). Not under ThreadSanitizer: the ifunc resolver runs during relocation,
+// before the TSan runtime is up, and crashes (docs/static_analysis.md).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
+    !defined(__SANITIZE_THREAD__)
 #define CHESSARM_IK_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define CHESSARM_IK_CLONES

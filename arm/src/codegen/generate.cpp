@@ -250,9 +250,12 @@ std::string GeneratedCode::source(const std::string& header_include) const {
   s += "\n";
   std::string attr;
   if (options.simd_clones) {
+    // Not under ThreadSanitizer: the ifunc resolver runs during relocation, before the TSan
+    // runtime is up, and crashes (docs/static_analysis.md).
     s += "// Runtime dispatch between baseline x86-64 and x86-64-v3 (AVX2 + FMA) code (GCC ifunc).\n"
          "#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && "
-         "defined(__ELF__) && \\\n    !defined(CHESSARM_GENERATED_NO_CLONES)\n"
+         "defined(__ELF__) && \\\n    !defined(CHESSARM_GENERATED_NO_CLONES) && "
+         "!defined(__SANITIZE_THREAD__)\n"
          "#define CHESSARM_GENERATED_CLONES __attribute__((target_clones(\"arch=x86-64-v3\", "
          "\"default\")))\n"
          "#else\n#define CHESSARM_GENERATED_CLONES\n#endif\n\n";
