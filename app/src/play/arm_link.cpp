@@ -1,6 +1,8 @@
 #include "play/arm_link.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <string>
 #include <thread>
 
 namespace chessarm::app {
@@ -69,6 +71,24 @@ Expected<Eigen::VectorXd, DriverError> ArmLink::q() {
   auto s = driver_->read_state();
   if (!s) return Unexpected(s.error());
   return s->q;
+}
+
+Expected<Eigen::VectorXd, DriverError> ArmLink::settle(double timeout_s) {
+  if (auto st = driver_->stop(); !st) return Unexpected(st.error());
+  auto prev = q();
+  if (!prev) return prev;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    auto cur = q();
+    if (!cur) return cur;
+    if ((*cur - *prev).cwiseAbs().maxCoeff() < 1e-4) return cur;
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
+      return fail(arm::driver::DriverErrorCode::kTimeout,
+                  "the arm still moves " + std::to_string(timeout_s) + " s after the stop command");
+    }
+    *prev = *cur;
+  }
 }
 
 Expected<arm::driver::StreamReport, DriverError> ArmLink::stream(

@@ -43,6 +43,12 @@ class ArmLink {
   /// button is up, re-handshake. `log` gets one line per action.
   Status<arm::driver::DriverError> recover(const arm::driver::DriverError& error,
                                            std::ostream& log);
+  /// After a fault: sends the stop again (one sent while the link was down never arrived) and
+  /// waits until the joints are at rest -- the firmware ramps a stop down at its acceleration,
+  /// so a pose read at once is several degrees short of where the arm stops (found by
+  /// `chessarm soak`). Returns the rest pose [rad]; an error when the stop cannot be sent or
+  /// the arm still moves after `timeout_s` (nothing may be planned from a moving pose).
+  Expected<Eigen::VectorXd, arm::driver::DriverError> settle(double timeout_s = 5.0);
 
  private:
   ArmLink() = default;

@@ -423,28 +423,12 @@ class Session {
       if (auto rec = arm_->recover(r.error(), out_); !rec) {
         throw Abort{kPlayFailed, "arm link lost: " + rec.error().message};
       }
-      (void)settle();
+      if (auto q_rest = settle(); !q_rest) throw Abort{kPlayFailed, "arm: " + q_rest.error().message};
     }
   }
 
-  /// After a fault: stops the arm again (a stop sent while the link was down never arrived)
-  /// and waits until the joints are at rest -- the firmware ramps a stop down at its
-  /// acceleration, so a pose read at once is several degrees short of where the arm stops
-  /// (found by `chessarm soak`: the continuation then started off the arm and tripped the
-  /// tracking check again). Returns the rest pose [rad]; gives up waiting after 5 s.
-  Expected<Eigen::VectorXd, arm::driver::DriverError> settle() {
-    (void)arm_->driver().stop();
-    auto prev = arm_->q();
-    if (!prev) return prev;
-    const auto t0 = Clock::now();
-    for (;;) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      auto cur = arm_->q();
-      if (!cur) return cur;
-      if ((*cur - *prev).cwiseAbs().maxCoeff() < 1e-4 || seconds_since(t0) > 5.0) return cur;
-      *prev = *cur;
-    }
-  }
+  /// ArmLink::settle (stop again, wait for rest) before anything is planned after a fault.
+  Expected<Eigen::VectorXd, arm::driver::DriverError> settle() { return arm_->settle(); }
 
   /// Executes a checked plan; on a link fault stops, recovers the link and continues the
   /// interrupted step from where the arm stopped (planner::resume_plan).

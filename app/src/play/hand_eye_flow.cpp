@@ -178,7 +178,7 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
         if (auto rec = arm.recover(r.error(), log); !rec) {
           return fail(Code::kSolveFailed, "arm link: " + rec.error().message);
         }
-        auto q_now = arm.q();
+        auto q_now = arm.settle();  // never plan the next pose from a decelerating arm
         if (!q_now) return fail(Code::kSolveFailed, "arm: " + q_now.error().message);
         q = *q_now;
         continue;
