@@ -169,6 +169,19 @@ bool World::knock_over(Square square) {
   vision::PhysicalPiece& p = pieces_[static_cast<std::size_t>(i)];
   p.upright = false;
   p.yaw_rad = std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng_);
+  // Knocked off its square: the base slides about one square in the direction it falls
+  // (reversed when that leaves the board). A piece that tips over in place, base still on its
+  // square, is not what this fault models: the camera reads it as standing (docs/soak.md).
+  const double d = geometry_.square_size_m;
+  for (double sign : {1.0, -1.0}) {
+    const double x = c.x + sign * d * std::cos(p.yaw_rad), y = c.y + sign * d * std::sin(p.yaw_rad);
+    if (geometry_.square_at(x, y)) {
+      p.x_m = x;
+      p.y_m = y;
+      if (sign < 0) p.yaw_rad += std::numbers::pi;
+      break;
+    }
+  }
   return true;
 }
 

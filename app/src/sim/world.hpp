@@ -54,7 +54,8 @@ class World {
   void person_move(const board::Position& before, const board::Move& move,
                    double placement_noise_m = 0.002);
 
-  /// Knocks the piece on `square` over (fault injection). False when the square is empty.
+  /// Knocks the piece on `square` over and about one square off it, lying (fault injection).
+  /// False when the square is empty.
   bool knock_over(board::Square square);
   /// Puts every piece back upright on its square as in `position`, keeping the tray (the
   /// person fixing the board after the program reported a problem).
