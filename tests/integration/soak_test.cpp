@@ -17,6 +17,7 @@
 #include "config/app_config.hpp"
 #include "soak/checks.hpp"
 #include "soak/motion_log.hpp"
+#include "cli_run.hpp"
 #include "soak/process.hpp"
 #include "soak/soak.hpp"
 
@@ -25,19 +26,8 @@ using namespace chessarm::app;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("chessarm_soak_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path scratch(const std::string& name) { return cli_run::scratch("soak_" + name); }
+using cli_run::slurp;
 
 struct Run {
   int exit_code = -1;
