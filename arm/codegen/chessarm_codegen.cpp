@@ -3,11 +3,12 @@
 // symbolically and writes straight-line C++ (docs/arm_dynamics.md).
 //
 //   chessarm_codegen (--robot ar4-mk3 | --urdf FILE [--base LINK] [--tip LINK])
-//                    --namespace NAME --out-cpp FILE [--out-hpp FILE] [--header-include PATH]
+//                    --namespace NAME --out-cpp FILE --out-hpp FILE [--header-note TEXT]...
 //                    [--gravity GX,GY,GZ] [--libm-trig] [--no-clones] [--stats]
 //
-// --out-hpp writes a self-contained header; without it the .cpp includes --header-include (a
-// committed, documented header such as chessarm/arm/generated/ar4_mk3.hpp). --libm-trig uses
+// --out-hpp is the documented, self-contained header the .cpp includes (the build installs the
+// AR4 ones as chessarm/arm/generated/ar4_mk{1,2,3}.hpp); each --header-note adds a line to its
+// file comment. --libm-trig uses
 // std::sin/std::cos instead of the generated fused_sincos (to measure what trig costs);
 // --no-clones leaves out the x86-64-v3 (AVX2 + FMA) clones with runtime dispatch, so the code
 // is baseline x86-64 only (to measure what FMA gives). Files are only
@@ -52,7 +53,8 @@ bool write_if_changed(const std::string& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   using namespace chessarm::arm;
-  std::string robot, urdf, base, tip, ns, out_cpp, out_hpp, header_include, gravity;
+  std::string robot, urdf, base, tip, ns, out_cpp, out_hpp, gravity;
+  std::vector<std::string> header_notes;
   bool stats = false;
   bool libm_trig = false;
   bool no_clones = false;
@@ -69,7 +71,7 @@ int main(int argc, char** argv) {
     else if (a == "--namespace") ns = value();
     else if (a == "--out-cpp") out_cpp = value();
     else if (a == "--out-hpp") out_hpp = value();
-    else if (a == "--header-include") header_include = value();
+    else if (a == "--header-note") header_notes.push_back(value());
     else if (a == "--gravity") gravity = value();
     else if (a == "--stats") stats = true;
     else if (a == "--libm-trig") libm_trig = true;
@@ -79,14 +81,13 @@ int main(int argc, char** argv) {
   if (robot.empty() == urdf.empty()) usage_error("give exactly one of --robot or --urdf");
   if (ns.empty()) usage_error("--namespace is required");
   if (out_cpp.empty()) usage_error("--out-cpp is required");
-  if (out_hpp.empty() == header_include.empty()) {
-    usage_error("give exactly one of --out-hpp (write a header) or --header-include");
-  }
+  if (out_hpp.empty()) usage_error("--out-hpp is required");
   try {
     codegen::GenerateOptions options;
     options.name_space = ns;
     options.fast_trig = !libm_trig;
     options.simd_clones = !no_clones;
+    options.header_notes = header_notes;
     if (!gravity.empty()) {
       double g[3];
       char tail = 0;
@@ -110,14 +111,11 @@ int main(int argc, char** argv) {
     }();
     const Dynamics dyn(model);
     const codegen::GeneratedCode code = codegen::generate(dyn.params(), options);
-    std::string include = header_include;
-    if (!out_hpp.empty()) {
-      const auto slash = out_hpp.find_last_of('/');
-      include = slash == std::string::npos ? out_hpp : out_hpp.substr(slash + 1);
-      if (!write_if_changed(out_hpp, code.header)) {
-        std::fprintf(stderr, "chessarm_codegen: cannot write %s\n", out_hpp.c_str());
-        return 1;
-      }
+    const auto slash = out_hpp.find_last_of('/');
+    const std::string include = slash == std::string::npos ? out_hpp : out_hpp.substr(slash + 1);
+    if (!write_if_changed(out_hpp, code.header)) {
+      std::fprintf(stderr, "chessarm_codegen: cannot write %s\n", out_hpp.c_str());
+      return 1;
     }
     if (!write_if_changed(out_cpp, code.source(include))) {
       std::fprintf(stderr, "chessarm_codegen: cannot write %s\n", out_cpp.c_str());

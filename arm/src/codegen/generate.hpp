@@ -20,6 +20,8 @@ struct GenerateOptions {
   Eigen::Vector3d g_R{0.0, 0.0, -9.80665};
   /// Where the model came from (written into the file comments).
   std::string source_description;
+  /// Extra lines for the header's file comment (without the leading "/// ").
+  std::vector<std::string> header_notes;
   /// true: each sin/cos pair is one call to the generated `fused_sincos` (Cody–Waite
   /// reduction + Taylor polynomials, ~1 ulp, libm fallback for |x| >= 1e5); false: std::sin
   /// and std::cos (for measuring what the trig costs).
