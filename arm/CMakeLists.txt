@@ -4,6 +4,7 @@ set(ARM_MODEL_SOURCES
   src/trajectory.cpp
   src/robot_model.cpp
   src/urdf.cpp
+  src/urdf_reader.cpp
   src/kinematics.cpp
   src/ik_analytic.cpp
   src/ik_numeric.cpp
@@ -33,7 +34,7 @@ set(ARM_DYN_SOURCES
 chessarm_add_module(arm
   SOURCES ${ARM_MODEL_SOURCES} ${ARM_DYN_SOURCES} ${ARM_DRIVER_SOURCES}
   PUBLIC_DEPS chessarm::common Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS urdfdom::urdfdom_model tinyxml  # tinyxml: URDF joint-graph pre-check (urdf.cpp)
+  PRIVATE_DEPS tinyxml2::tinyxml2  # the URDF reader (urdf_reader.cpp)
 )
 
 # Dynamics code generator (arm-dyn): expression graph + emitter (internal library), the

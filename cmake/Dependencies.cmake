@@ -20,10 +20,10 @@ find_package(apriltag 3.3 REQUIRED)       # imported target: apriltag::apriltag
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # app only: --json output, game journal
 find_package(orocos_kdl REQUIRED)
-find_package(urdfdom QUIET)
-if(NOT urdfdom_FOUND)
-  find_library(URDFDOM_MODEL_LIB urdfdom_model REQUIRED)
-  find_path(URDFDOM_INCLUDE_DIR urdf_parser/urdf_parser.h PATH_SUFFIXES urdfdom REQUIRED)
+find_package(tinyxml2 REQUIRED)         # imported target tinyxml2::tinyxml2: arm's URDF reader
+if(CHESSARM_TESTS OR CHESSARM_BENCH)
+  # urdfdom: only the tests and benchmarks, as an independent URDF peer (KDL trees, reader check)
+  find_package(urdfdom REQUIRED)
 endif()
 
 if(CHESSARM_TESTS)

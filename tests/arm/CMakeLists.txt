@@ -16,6 +16,7 @@ chessarm_add_test(arm
     kinematics_model_test.cpp
     kinematics_fk_test.cpp
     kinematics_ik_test.cpp
+    urdf_reader_test.cpp
     ${_dyn_arm7_cpp} ${_dyn_arm7_hpp}
   DEPS chessarm::arm chessarm::arm_generated chessarm_arm_codegen orocos-kdl urdfdom::urdfdom_model
 )

@@ -184,8 +184,8 @@ TEST_CASE("Urdf: rejects bad files and elements with specific messages") {
     no_limit.replace(no_limit.find("<limit lower=\"-1\" upper=\"1\" velocity=\"2\" effort=\"0\"/></joint>\n</robot>"), 70,
                      "</joint>\n</robot>");
     const std::string msg = message_of([&] { (void)RobotModel::from_urdf_string(no_limit, {}, "t"); });
-    CHECK_MESSAGE(msg.starts_with("URDF 't': not a valid URDF: Joint [j2] is of type REVOLUTE but it does not "
-                                  "specify limits"),
+    CHECK_MESSAGE(msg == "URDF 't': line 5: joint 'j2': type revolute needs a <limit> element (lower, upper, "
+                         "effort, velocity)",
                   msg);
   }
   {
