@@ -145,6 +145,52 @@ TEST_CASE("Inference: the best move needing an unreadable square is refused") {
   CHECK(r.error().message.find("square e4") != std::string::npos);
 }
 
+namespace {
+// The camera saw no sample point of `square` (behind a nearer tall piece).
+void hide(SquareObservations& o, const char* square) {
+  auto& q = o[*board::Square::parse(square)];
+  q = SquareObservation{};  // kEmpty, confidence 0, visible_fraction 0 (SquareObservations::parse's '?')
+}
+}  // namespace
+
+TEST_CASE("Inference: a from-square hidden behind the moved piece does not block the move") {
+  // The black king steps d8-d7 toward the camera and hides d8; the knight on b8 could also
+  // go to d7 but b8 still shows it.
+  const auto p = *board::Position::from_fen("1n1k4/8/8/8/8/8/8/3K4 b - - 0 1");
+  auto a = after(p, "d8d7");
+  hide(a, "d8");
+  CHECK(inferred(p, a) == "d8d7");
+
+  SUBCASE("both origins hidden: king or knight, ambiguous") {
+    hide(a, "b8");
+    auto r = infer_move(p, obs(p), a);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().code == InferenceErrorCode::kAmbiguous);
+    CHECK(r.error().message.find("d8d7") != std::string::npos);
+    CHECK(r.error().message.find("b8d7") != std::string::npos);
+  }
+  SUBCASE("from and to hidden: no visible evidence, refused") {
+    hide(a, "d7");
+    auto r = infer_move(p, obs(p), a);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().code == InferenceErrorCode::kUnreadable);
+    CHECK(r.error().message.find("only hidden squares (d7, d8") != std::string::npos);
+  }
+  SUBCASE("mostly hidden and unsure is hidden; mostly hidden but confident is evidence") {
+    auto& d8 = a[*board::Square::parse("d8")];
+    d8 = SquareObservation{SquareState::kBlack, 0.13, 0.1, 0.0};
+    CHECK(inferred(p, a) == "d8d7");
+    d8.confidence = 0.9;  // the visible tenth confidently still shows the king: no move fits
+    auto r = infer_move(p, obs(p), a);
+    REQUIRE_FALSE(r);
+  }
+  SUBCASE("a visible contradiction still counts in full") {
+    a[*board::Square::parse("d7")].state = SquareState::kEmpty;  // confidently empty
+    auto r = infer_move(p, obs(p), a);
+    REQUIRE_FALSE(r);
+  }
+}
+
 TEST_CASE("Inference: from rendered frames, a capture and castling") {
   const board::BoardGeometry g;
   const CameraModel cam = sim_camera();

@@ -37,33 +37,61 @@ std::vector<Square> touched(const Position& p, const Move& m) {
   return out;
 }
 
-double move_cost(const Position& p, const Move& m, const SquareObservations& before,
-                 const SquareObservations& after, double* weakest_confidence,
-                 Square* weakest_square) {
+// A square the move touches that the after frame did not see: no sample point visible, or
+// less than kMostlyHidden of them and no confident reading (hidden behind a nearer tall
+// piece, typically the moved piece itself: d8 behind a king that went to d7; the squares
+// reader scales confidence by visibility below that fraction). It is evidence for no
+// candidate: every move touching it pays the same cost, that of an
+// agreeing reading at confidence 0.5, so it can neither win a move nor hide a contradiction
+// (a candidate that avoids the square is 0.25 cheaper, less than min_margin, so such a pair
+// stays ambiguous).
+constexpr double kHiddenTouchedCost = 0.25;
+constexpr double kMostlyHidden = 0.3;
+
+bool unseen(const SquareObservation& o, const InferenceOptions& options) {
+  return o.visible_fraction <= 0.0 ||
+         (o.visible_fraction < kMostlyHidden && o.confidence < options.min_touched_confidence);
+}
+
+struct Cost {
+  double cost = 0;
+  double weakest_confidence = 1.0;  ///< over the visible touched squares
+  Square weakest_square{0};
+  std::vector<Square> hidden;       ///< touched squares not seen in the after frame
+};
+
+Cost move_cost(const Position& p, const Move& m, const SquareObservations& before,
+               const SquareObservations& after, const InferenceOptions& options) {
   const Position next = p.play(m);
   const auto t = touched(p, m);
-  double cost = 0;
-  *weakest_confidence = 1.0;
+  Cost c;
+  c.weakest_square = m.from;
+  double& cost = c.cost;
   for (int i = 0; i < 64; ++i) {
     const Square s(i);
     const auto& a = after[s];
     const bool is_touched = std::find(t.begin(), t.end(), s) != t.end();
     if (is_touched) {
+      if (unseen(a, options)) {
+        cost += kHiddenTouchedCost;
+        c.hidden.push_back(s);
+        continue;
+      }
       if (a.state != state_of(next, s)) {
         cost += a.confidence;
       } else {
         cost += (1.0 - a.confidence) * 0.5;
       }
-      if (a.confidence < *weakest_confidence) {
-        *weakest_confidence = a.confidence;
-        *weakest_square = s;
+      if (a.confidence < c.weakest_confidence) {
+        c.weakest_confidence = a.confidence;
+        c.weakest_square = s;
       }
     } else {
       const auto& b = before[s];
       if (a.state != b.state) cost += std::min(a.confidence, b.confidence);
     }
   }
-  return cost;
+  return c;
 }
 
 std::string describe(const Position& p, const Move& m) {
@@ -126,18 +154,13 @@ Expected<InferredMove, InferenceError> infer_move(const Position& position,
   }
 
   // One candidate per (from, to): promotions to different pieces look alike.
-  struct Scored {
+  struct Scored : Cost {
     Move move;
-    double cost;
-    double weakest_confidence;
-    Square weakest_square;
   };
   std::vector<Scored> scored;
   for (const Move& m : position.legal_moves()) {
     if (m.promotion && *m.promotion != board::PieceType::kQueen) continue;
-    Scored s{m, 0, 1.0, m.from};
-    s.cost = move_cost(position, m, before, after, &s.weakest_confidence, &s.weakest_square);
-    scored.push_back(s);
+    scored.push_back({move_cost(position, m, before, after, options), m});
   }
   std::sort(scored.begin(), scored.end(),
             [](const Scored& a, const Scored& b) { return a.cost < b.cost; });
@@ -169,6 +192,13 @@ Expected<InferredMove, InferenceError> infer_move(const Position& position,
     }
     return fail(InferenceErrorCode::kAmbiguous,
                 "ambiguous: " + list + " fit about equally (changed: " + changed_text + ")");
+  }
+  if (best.hidden.size() == touched(position, best.move).size()) {
+    std::string squares;
+    for (const Square h : best.hidden) squares += (squares.empty() ? "" : ", ") + h.to_string();
+    return fail(InferenceErrorCode::kUnreadable,
+                "best fit " + describe(position, best.move) + " touches only hidden squares (" +
+                    squares + ": behind nearer pieces from this camera); clear the view");
   }
   if (best.weakest_confidence < options.min_touched_confidence) {
     return fail(InferenceErrorCode::kUnreadable,

@@ -10,7 +10,11 @@
 ///     rook) must read as the piece colour (or empty) the move predicts; cost = confidence of
 ///     the reading when it disagrees, and (1 - confidence) x 0.5 when it agrees but is unsure;
 ///   - any other square must read the same in both frames; cost = the smaller confidence of
-///     the two readings when they differ.
+///     the two readings when they differ;
+///   - a touched square hidden in the after frame (no sample point visible, or under 30 % of
+///     them and read below min_touched_confidence; e.g. d8 behind the king that moved to d7)
+///     is no evidence: a fixed 0.25 for every move touching it; a move
+///     whose touched squares are all hidden is refused (kUnreadable).
 /// Promotions to different pieces look the same to a colour classifier; they are one candidate
 /// and the piece comes from the caller (asked from the person), never guessed.
 
