@@ -15,7 +15,8 @@ if(NOT TARGET chessarm_ompl)
 endif()
 
 find_package(fcl 0.7 REQUIRED)            # imported target: fcl
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio highgui)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio highgui
+             aruco)  # aruco: ChArUco calibration targets (libopencv-contrib-dev)
 find_package(apriltag 3.3 REQUIRED)       # imported target: apriltag::apriltag
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # app only: --json output, game journal

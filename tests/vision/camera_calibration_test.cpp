@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "chessarm/vision/camera_calibration.hpp"
 #include "chessarm/vision/renderer.hpp"
@@ -62,7 +63,8 @@ TEST_CASE("CalibrationPattern: parses chessboard:COLSxROWS:SQUARE and names what
   const auto msg = [](const char* text) { return CalibrationPattern::parse(text).error().message; };
   const std::string hint = " (expected chessboard:COLSxROWS:SQUARE_M, e.g. chessboard:9x6:0.025)";
   CHECK(msg("circles:4x11:0.02") ==
-        "pattern 'circles:4x11:0.02': unknown pattern kind 'circles' (supported: chessboard)" + hint);
+        "pattern 'circles:4x11:0.02': unknown pattern kind 'circles' (supported: chessboard, "
+        "charuco)" + hint);
   CHECK(msg("chessboard:9by6:0.025") == "pattern 'chessboard:9by6:0.025': size '9by6' is not COLSxROWS" + hint);
   CHECK(msg("chessboard:9x6:-1") == "pattern 'chessboard:9x6:-1': square size -1 m must be in (0, 1) m" + hint);
   CHECK(msg("chessboard:9x6") == "pattern 'chessboard:9x6': missing the square size" + hint);
@@ -134,11 +136,208 @@ TEST_CASE("Calibration: too few usable views and mismatched sizes are errors") {
   const auto few = calibrate_camera(images, pattern);
   REQUIRE_FALSE(few.has_value());
   CHECK(few.error().code == CalibrationErrorCode::kTooFewViews);
-  CHECK(few.error().message == "chessboard 9x6 found in 1 of 2 images; need at least 3");
+  CHECK(few.error().message ==
+        "chessboard 9x6 found in 1 of 2 images; need at least 3 (b.png: chessboard 9x6 not found)");
   images.push_back({"c.png", cv::Mat(100, 100, CV_8UC3, cv::Scalar(0, 0, 0))});
   const auto mixed = calibrate_camera(images, pattern);
   REQUIRE_FALSE(mixed.has_value());
   CHECK(mixed.error().code == CalibrationErrorCode::kImageSizeMismatch);
   CHECK(mixed.error().message == "image c.png is 100x100 but a.png is 640x360");
   CHECK(calibrate_camera({}, pattern).error().code == CalibrationErrorCode::kNoImages);
+}
+
+// ---- ChArUco ----------------------------------------------------------------------------------
+
+namespace {
+
+// The ChArUco test board: 7 x 5 squares of 40 mm with 30 mm DICT_5X5_100 markers (0.28 x 0.20 m).
+const char* const kCharuco = "charuco:7x5:0.04:0.03";
+
+// The printed board as the renderer's planar target: OpenCV's own drawing, 100 px per square,
+// with a 20 mm white margin.
+PlanarTarget charuco_target(const CalibrationPattern& p) {
+  return PlanarTarget{charuco_board_image(p, 100), p.square_m / 100.0, 0.02};
+}
+
+struct CharucoView {
+  Eigen::Isometry3d X_CT;
+  bool partial = false;   // part of the board outside the image
+  bool covered = false;   // an occluder painted over the middle of the board
+};
+
+// 12 poses X_CT of the 0.28 x 0.20 m board 0.36-0.5 m from the 640 x 360 camera: 6 fully in
+// view, 4 with a third to a half of the board outside the image (toward each image edge, where
+// the distortion is largest), 2 with its middle covered.
+std::vector<CharucoView> charuco_views() {
+  const Eigen::Vector3d centre_T(0.14, 0.10, 0.0);
+  struct P {
+    double ax, ay, x, y, z;
+    bool partial, covered;
+  };
+  const P p[] = {{0.0, 0.0, 0.0, 0.0, 0.42, false, false},   {0.5, 0.0, 0.05, 0.02, 0.45, false, false},
+                 {-0.45, 0.2, -0.05, -0.02, 0.42, false, false}, {0.1, 0.55, 0.04, -0.03, 0.48, false, false},
+                 {0.4, -0.4, -0.06, 0.03, 0.5, false, false},  {-0.35, -0.35, 0.03, 0.04, 0.46, false, false},
+                 {0.2, 0.3, 0.22, 0.03, 0.42, true, false},    {-0.3, 0.1, -0.23, -0.02, 0.42, true, false},
+                 {0.3, -0.2, 0.02, 0.14, 0.38, true, false},   {-0.2, 0.3, -0.03, -0.14, 0.38, true, false},
+                 {0.25, 0.25, 0.0, 0.0, 0.40, false, true},    {-0.3, -0.2, 0.02, 0.0, 0.44, false, true}};
+  std::vector<CharucoView> out;
+  for (const P& v : p) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = (Eigen::AngleAxisd(v.ax, Eigen::Vector3d::UnitX()) *
+                  Eigen::AngleAxisd(v.ay, Eigen::Vector3d::UnitY()))
+                     .matrix();
+    X.translation() = Eigen::Vector3d(v.x, v.y, v.z) - X.linear() * centre_T;
+    out.push_back({X, v.partial, v.covered});
+  }
+  return out;
+}
+
+// Renders the view; a covered view gets a skin-coloured blob (something held in front of the
+// board) over the board's middle, 1.6 squares in radius.
+cv::Mat render_charuco_view(const PlanarTarget& target, const CameraModel& cam,
+                            const CharucoView& v, uint64_t seed) {
+  RenderOptions o;
+  o.supersample = 2;
+  o.noise_sigma = 1.5;
+  o.seed = seed;
+  cv::Mat img = render_planar_target(target, cam, v.X_CT, o);
+  if (v.covered) {
+    const auto c = cam.project(v.X_CT * Eigen::Vector3d(0.14, 0.10, 0.0));
+    const auto e = cam.project(v.X_CT * Eigen::Vector3d(0.14 + 0.064, 0.10, 0.0));
+    const int r = static_cast<int>((*e - *c).norm());
+    cv::ellipse(img, cv::Point(static_cast<int>(c->x()), static_cast<int>(c->y())),
+                cv::Size(r, r * 3 / 4), 20.0, 0.0, 360.0, cv::Scalar(110, 140, 190), cv::FILLED,
+                cv::LINE_AA);
+  }
+  return img;
+}
+
+}  // namespace
+
+TEST_CASE("CalibrationPattern: parses charuco:SXxSY:SQUARE:MARKER[:DICT] and names what is wrong") {
+  const auto p = CalibrationPattern::parse("charuco:7x5:0.04:0.03");
+  REQUIRE(p.has_value());
+  CHECK(p->kind == PatternKind::kCharuco);
+  CHECK(p->cols == 7);
+  CHECK(p->rows == 5);
+  CHECK(p->square_m == 0.04);
+  CHECK(p->marker_m == 0.03);
+  CHECK(p->dictionary == "DICT_5X5_100");
+  CHECK(p->name() == "ChArUco 7x5");
+  // The 6 x 4 inner corners by ChArUco id, row-major from the board's top-left square corner.
+  const auto pts = p->object_points();
+  REQUIRE(pts.size() == 24);
+  CHECK(pts[0].x == doctest::Approx(0.04));
+  CHECK(pts[0].y == doctest::Approx(0.04));
+  CHECK(pts[7].x == doctest::Approx(0.08));
+  CHECK(pts[7].y == doctest::Approx(0.08));
+  CHECK(CalibrationPattern::parse("charuco:5x5:0.03:0.02:DICT_4X4_50")->dictionary == "DICT_4X4_50");
+  const auto msg = [](const char* text) { return CalibrationPattern::parse(text).error().message; };
+  const std::string hint =
+      " (expected charuco:SQUARESXxSQUARESY:SQUARE_M:MARKER_M[:DICT], e.g. "
+      "charuco:7x5:0.04:0.03:DICT_5X5_100)";
+  CHECK(msg("charuco:7x5:0.04") == "pattern 'charuco:7x5:0.04': missing the square and marker sizes" + hint);
+  CHECK(msg("charuco:7x5:0.04:0.05") ==
+        "pattern 'charuco:7x5:0.04:0.05': marker size 0.05 m must be > 0 and smaller than the "
+        "square (0.04 m)" + hint);
+  CHECK(msg("charuco:7by5:0.04:0.03") ==
+        "pattern 'charuco:7by5:0.04:0.03': size '7by5' is not SQUARESXxSQUARESY with integers" + hint);
+  CHECK(msg("charuco:7x5:0.04:0.03:DICT_9X9_1") ==
+        "pattern 'charuco:7x5:0.04:0.03:DICT_9X9_1': unknown dictionary 'DICT_9X9_1' (OpenCV "
+        "predefined: DICT_{4X4,5X5,6X6,7X7}_{50,100,250,1000}, DICT_ARUCO_ORIGINAL, "
+        "DICT_APRILTAG_{16h5,25h9,36h10,36h11})" + hint);
+  CHECK(msg("charuco:12x10:0.02:0.015:DICT_4X4_50") ==
+        "pattern 'charuco:12x10:0.02:0.015:DICT_4X4_50': a 12x10 board needs 60 markers but "
+        "DICT_4X4_50 has 50" + hint);
+  CHECK(msg("charuco:2x5:0.04:0.03") == "pattern 'charuco:2x5:0.04:0.03': needs at least 3x3 squares" + hint);
+  CHECK(msg("charuco:7x5:abc:0.03") == "pattern 'charuco:7x5:abc:0.03': square size 'abc' is not a number" + hint);
+  CHECK(msg("charuco:7x5:0.04:0.03:DICT_5X5_100:x") ==
+        "pattern 'charuco:7x5:0.04:0.03:DICT_5X5_100:x': too many fields" + hint);
+}
+
+TEST_CASE("Calibration: a ChArUco board partly out of view or covered still calibrates the camera") {
+  const CameraModel cam = truth();
+  const auto pattern = CalibrationPattern::parse(kCharuco);
+  REQUIRE(pattern.has_value());
+  const PlanarTarget target = charuco_target(*pattern);
+  const auto poses = charuco_views();
+  std::vector<CalibrationImage> images;
+  for (size_t k = 0; k < poses.size(); ++k) {
+    images.push_back({"view" + std::to_string(k), render_charuco_view(target, cam, poses[k], k)});
+  }
+  // The partial views really are partial: at least one outer board corner is outside the image.
+  for (const CharucoView& v : poses) {
+    int outside = 0;
+    for (const auto& [x, y] : {std::pair{0.0, 0.0}, {0.28, 0.0}, {0.28, 0.2}, {0.0, 0.2}}) {
+      const auto uv = cam.project(v.X_CT * Eigen::Vector3d(x, y, 0.0));
+      outside += !uv || uv->x() < 0 || uv->y() < 0 || uv->x() > cam.width_px || uv->y() > cam.height_px;
+    }
+    CHECK((outside > 0) == v.partial);
+  }
+  images.push_back({"blank", cv::Mat(cam.size(), CV_8UC3, cv::Scalar(128, 128, 128))});
+
+  const auto result = calibrate_camera(images, *pattern);
+  REQUIRE_MESSAGE(result.has_value(), result.error().message);
+  CHECK(result->used_views() == 12);
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const CalibrationView& v = result->views[k];
+    CHECK_MESSAGE(v.used, v.name, ": ", v.reason);
+    if (poses[k].partial || poses[k].covered) {
+      CHECK(v.points >= 6);
+      CHECK(v.points < 24);
+    } else {
+      CHECK(v.points == 24);
+      CHECK(v.markers == 17);
+    }
+    CHECK(v.rms_px < 0.4);
+    CHECK((v.X_CT.translation() - poses[k].X_CT.translation()).norm() < 0.005);
+  }
+  CHECK_FALSE(result->views[12].used);
+  CHECK(result->views[12].reason == "no DICT_5X5_100 markers of the ChArUco 7x5 board found");
+  CHECK(result->rms_px < 0.25);
+  const CameraModel& est = result->camera;
+  MESSAGE("ChArUco: fx ", est.fx, " fy ", est.fy, " cx ", est.cx, " cy ", est.cy, " rms ", result->rms_px);
+  CHECK(std::abs(est.fx - cam.fx) / cam.fx < 0.005);
+  CHECK(std::abs(est.fy - cam.fy) / cam.fy < 0.005);
+  CHECK(std::abs(est.cx - cam.cx) < 2.0);
+  CHECK(std::abs(est.cy - cam.cy) < 2.0);
+  // The lens over the middle 80 % of the image (the partial views put corners out there):
+  // ignoring the distortion would be 5 px off there (measured 1.0 px worst with it).
+  double worst = 0.0, undistorted = 0.0;
+  CameraModel pinhole = cam;
+  pinhole.distortion = {0, 0, 0, 0, 0};
+  for (double u = 0.1 * cam.width_px; u <= 0.9 * cam.width_px; u += 16) {
+    for (double v = 0.1 * cam.height_px; v <= 0.9 * cam.height_px; v += 16) {
+      const Eigen::Vector3d r = cam.ray({u, v});
+      worst = std::max(worst, (*est.project(r) - Eigen::Vector2d(u, v)).norm());
+      undistorted = std::max(undistorted, (*pinhole.project(r) - Eigen::Vector2d(u, v)).norm());
+    }
+  }
+  MESSAGE("ChArUco: worst projection error ", worst, " px (no distortion: ", undistorted, " px)");
+  CHECK(undistorted > 5.0);
+  CHECK(worst < 1.5);
+}
+
+TEST_CASE("Calibration: images without the ChArUco board are rejected with the reason") {
+  const CameraModel cam = truth();
+  const auto pattern = *CalibrationPattern::parse(kCharuco);
+  const auto poses = charuco_views();
+  std::vector<CalibrationImage> images;
+  images.push_back({"blank.png", cv::Mat(cam.size(), CV_8UC3, cv::Scalar(128, 128, 128))});
+  // A plain chessboard has no markers.
+  const ChessboardTarget chess{9, 6, 0.025};
+  images.push_back({"chessboard.png", render_chessboard_target(chess, cam, views(chess)[0])});
+  // The board almost entirely outside the image: a few markers but too few corners.
+  CharucoView edge = poses[0];
+  edge.X_CT.translation().x() += 0.39;
+  images.push_back({"edge.png", render_charuco_view(charuco_target(pattern), cam, edge, 1)});
+  const auto r = calibrate_camera(images, pattern);
+  REQUIRE_FALSE(r.has_value());
+  CHECK(r.error().code == CalibrationErrorCode::kTooFewViews);
+  const std::string& m = r.error().message;
+  MESSAGE(m);
+  CHECK(m.rfind("ChArUco 7x5 found in 0 of 3 images; need at least 3 (blank.png: no DICT_5X5_100 "
+                "markers of the ChArUco 7x5 board found; chessboard.png: no DICT_5X5_100 markers "
+                "of the ChArUco 7x5 board found; edge.png: ", 0) == 0);
+  CHECK(m.find("ChArUco corners (need at least 6))") != std::string::npos);
 }

@@ -511,23 +511,20 @@ cv::Mat render(const SceneDescription& scene, const CameraModel& camera,
   return renderer.render(scene, camera, X_CB, options);
 }
 
-cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraModel& camera_in,
-                                 const Eigen::Isometry3d& X_CT, const RenderOptions& o) {
-  camera_in.validate();
-  o.validate();
-  if (target.inner_cols < 2 || target.inner_rows < 2 || !(target.square_m > 0.0)) {
-    throw std::invalid_argument("chessboard target: needs >= 2 x 2 inner corners and square_m > 0");
-  }
+namespace {
+
+// Ray-casts the plane z_T = 0 of a printed target at X_CT: `paper(x_T, y_T, &albedo)` says
+// whether the point is on the sheet and its albedo there; elsewhere the grey background.
+// Uniform light; the same supersampling/blur/noise as render().
+template <class Paper>
+cv::Mat render_target_plane(const CameraModel& camera_in, const Eigen::Isometry3d& X_CT,
+                            const RenderOptions& o, const Paper& paper) {
   const CameraModel cam = o.supersample > 1 ? camera_in.scaled(o.supersample) : camera_in;
   thread_local RenderCache cache;
   const std::vector<cv::Vec2f>& rays = cache.rays_for(cam);
   const Eigen::Isometry3d X_TC = X_CT.inverse();
   const Eigen::Matrix3d R_TC = X_TC.linear();
   const Eigen::Vector3d o_T = X_TC.translation();
-  const double sq = target.square_m;
-  // Squares span [-sq, cols*sq] x [-sq, rows*sq]; white paper one square beyond that.
-  const double x_lo = -2 * sq, x_hi = (target.inner_cols + 1) * sq;
-  const double y_lo = -2 * sq, y_hi = (target.inner_rows + 1) * sq;
   const float level = static_cast<float>((o.ambient + o.light_intensity) * kExposure);
   const int W = cam.width_px, H = cam.height_px;
   cv::Mat img(H, W, CV_32FC3);
@@ -542,14 +539,8 @@ cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraMod
           const double t = -o_T.z() / d.z();
           if (t > 0) {
             const double x = o_T.x() + t * d.x(), y = o_T.y() + t * d.y();
-            if (x >= x_lo && x <= x_hi && y >= y_lo && y <= y_hi) {
-              c = kTagWhite;
-              if (x >= -sq && x < target.inner_cols * sq && y >= -sq && y < target.inner_rows * sq) {
-                const int a = static_cast<int>(std::floor(x / sq)) + 1;
-                const int b = static_cast<int>(std::floor(y / sq)) + 1;
-                if ((a + b) % 2 == 0) c = kTagBlack;
-              }
-            }
+            cv::Vec3f albedo;
+            if (paper(x, y, &albedo)) c = albedo;
           }
         }
         row[u] = c * level;
@@ -557,6 +548,63 @@ cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraMod
     }
   });
   return cache.finish(img, camera_in, o);
+}
+
+}  // namespace
+
+cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraModel& camera_in,
+                                 const Eigen::Isometry3d& X_CT, const RenderOptions& o) {
+  camera_in.validate();
+  o.validate();
+  if (target.inner_cols < 2 || target.inner_rows < 2 || !(target.square_m > 0.0)) {
+    throw std::invalid_argument("chessboard target: needs >= 2 x 2 inner corners and square_m > 0");
+  }
+  const double sq = target.square_m;
+  // Squares span [-sq, cols*sq] x [-sq, rows*sq]; white paper one square beyond that.
+  const double x_lo = -2 * sq, x_hi = (target.inner_cols + 1) * sq;
+  const double y_lo = -2 * sq, y_hi = (target.inner_rows + 1) * sq;
+  return render_target_plane(camera_in, X_CT, o, [&](double x, double y, cv::Vec3f* c) {
+    if (!(x >= x_lo && x <= x_hi && y >= y_lo && y <= y_hi)) return false;
+    *c = kTagWhite;
+    if (x >= -sq && x < target.inner_cols * sq && y >= -sq && y < target.inner_rows * sq) {
+      const int a = static_cast<int>(std::floor(x / sq)) + 1;
+      const int b = static_cast<int>(std::floor(y / sq)) + 1;
+      if ((a + b) % 2 == 0) *c = kTagBlack;
+    }
+    return true;
+  });
+}
+
+cv::Mat render_planar_target(const PlanarTarget& target, const CameraModel& camera_in,
+                             const Eigen::Isometry3d& X_CT, const RenderOptions& o) {
+  camera_in.validate();
+  o.validate();
+  if (target.image.empty() || target.image.type() != CV_8UC1) {
+    throw std::invalid_argument("planar target: image must be a non-empty CV_8UC1 (grey) image");
+  }
+  require(std::isfinite(target.texel_m) && target.texel_m > 0.0, "planar_target.texel_m",
+          target.texel_m, "must be > 0 m");
+  require(std::isfinite(target.margin_m) && target.margin_m >= 0.0, "planar_target.margin_m",
+          target.margin_m, "must be >= 0 m");
+  const cv::Mat& im = target.image;
+  const double w = im.cols * target.texel_m, h = im.rows * target.texel_m, m = target.margin_m;
+  return render_target_plane(camera_in, X_CT, o, [&](double x, double y, cv::Vec3f* c) {
+    if (!(x >= -m && x <= w + m && y >= -m && y <= h + m)) return false;
+    *c = kTagWhite;
+    if (x < 0.0 || x >= w || y < 0.0 || y >= h) return true;
+    // Bilinear between pixel centres ((i + 0.5) texel_m), clamped at the image border.
+    const double fx = x / target.texel_m - 0.5, fy = y / target.texel_m - 0.5;
+    const int i0 = static_cast<int>(std::floor(fx)), j0 = static_cast<int>(std::floor(fy));
+    const double ax = fx - i0, ay = fy - j0;
+    const auto at = [&](int i, int j) {
+      return static_cast<double>(
+          im.at<uint8_t>(std::clamp(j, 0, im.rows - 1), std::clamp(i, 0, im.cols - 1)));
+    };
+    const double g = ((1 - ax) * (1 - ay) * at(i0, j0) + ax * (1 - ay) * at(i0 + 1, j0) +
+                      (1 - ax) * ay * at(i0, j0 + 1) + ax * ay * at(i0 + 1, j0 + 1)) / 255.0;
+    *c = kTagBlack + (kTagWhite - kTagBlack) * static_cast<float>(g);
+    return true;
+  });
 }
 
 std::vector<Eigen::Isometry3d> calibration_views(const ChessboardTarget& target,

@@ -147,6 +147,12 @@ int run_render(const Args& args) {
       std::fprintf(stderr, "error: render: %s\n", pattern.error().message.c_str());
       return 2;
     }
+    if (pattern->kind != vision::PatternKind::kChessboard) {
+      throw cli::UsageError("--target " + *p.get("target") +
+                            ": only chessboard targets are rendered as a set (print a ChArUco "
+                            "board with `calibrate camera --pattern charuco:... --print-pattern "
+                            "FILE.png`)");
+    }
     if (!p.has("out-dir")) throw cli::UsageError("--target needs --out-dir DIR");
     const long long n = *p.get_int("views");
     if (n < 1 || n > 200) throw cli::UsageError("--views " + std::to_string(n) + ": must be in 1..200");

@@ -1,7 +1,11 @@
 #pragma once
 /// Intrinsic camera calibration from images of a printed target (Zhang, "A Flexible New
 /// Technique for Camera Calibration", IEEE TPAMI 22(11), 2000, as implemented by
-/// cv::calibrateCamera), with corners from cv::findChessboardCorners + cv::cornerSubPix.
+/// cv::calibrateCamera), with corners from cv::findChessboardCorners + cv::cornerSubPix, or
+/// from a ChArUco board (OpenCV 4.6 contrib aruco: cv::aruco::detectMarkers +
+/// refineDetectedMarkers + interpolateCornersCharuco; Garrido-Jurado et al., "Automatic
+/// generation and detection of highly reliable fiducial markers under occlusion", Pattern
+/// Recognition 47(6), 2014), which also works when part of the board is hidden or out of view.
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -24,18 +28,41 @@ enum class CalibrationErrorCode {
 
 using CalibrationError = Error<CalibrationErrorCode>;
 
-/// A planar target. Text form: "chessboard:COLSxROWS:SQUARE_M" with COLS x ROWS inner corners
-/// (OpenCV's patternSize) and the square side in metres, e.g. "chessboard:9x6:0.025".
+enum class PatternKind { kChessboard, kCharuco };
+
+/// A planar target. Text forms:
+/// - "chessboard:COLSxROWS:SQUARE_M": COLS x ROWS inner corners (OpenCV's patternSize) and the
+///   square side in metres, e.g. "chessboard:9x6:0.025".
+/// - "charuco:SQUARESXxSQUARESY:SQUARE_M:MARKER_M[:DICT]": a ChArUco board of SQUARESX x
+///   SQUARESY squares (cv::aruco::CharucoBoard::create's squaresX, squaresY), square and marker
+///   sides in metres, and an OpenCV predefined dictionary name (default DICT_5X5_100), e.g.
+///   "charuco:7x5:0.04:0.03".
+///
+/// Target frame T: chessboard: origin at the first inner corner, x along the columns, y along
+/// the rows; ChArUco: OpenCV's board frame, origin at the board's outer top-left corner as
+/// CharucoBoard::draw prints it, x to the right, y down the printed image. z into the paper.
 struct CalibrationPattern {
-  int cols = 9;            ///< inner corners per row
-  int rows = 6;            ///< inner corners per column
+  PatternKind kind = PatternKind::kChessboard;
+  int cols = 9;            ///< chessboard: inner corners per row; ChArUco: squares along x_T
+  int rows = 6;            ///< chessboard: inner corners per column; ChArUco: squares along y_T
   double square_m = 0.025; ///< square side [m]
+  double marker_m = 0.0;   ///< ChArUco marker side [m] (0 < marker_m < square_m)
+  std::string dictionary = "DICT_5X5_100";  ///< ChArUco: cv::aruco predefined dictionary name
 
   static Expected<CalibrationPattern, CalibrationError> parse(std::string_view text);
-  /// Inner corners in the target frame T [m] (z = 0), row-major, the order
-  /// findChessboardCorners reports them.
+  /// Chessboard: inner corners in T [m] (z = 0), row-major, the order findChessboardCorners
+  /// reports them. ChArUco: the (cols-1) x (rows-1) chessboard corners in T by ChArUco id
+  /// (id = row * (cols - 1) + col), as CharucoBoard::chessboardCorners.
   std::vector<cv::Point3f> object_points() const;
+  /// "chessboard 9x6" or "ChArUco 7x5" (used in reports and errors).
+  std::string name() const;
 };
+
+/// The printable image of a ChArUco pattern (cv::aruco::CharucoBoard::draw: the real marker
+/// bits, one-bit marker border), `px_per_square` pixels per square, no margin: image pixel
+/// edges times square_m / px_per_square are T coordinates [m] (see PlanarTarget).
+/// @throws std::invalid_argument if the pattern is not ChArUco or px_per_square < 10.
+cv::Mat charuco_board_image(const CalibrationPattern& pattern, int px_per_square);
 
 /// One input image (BGR or grey) with a name used in reports (usually the file name).
 struct CalibrationImage {
@@ -45,6 +72,10 @@ struct CalibrationImage {
 
 struct CalibrationOptions {
   int min_views = 3;             ///< calibration needs at least this many images with the pattern
+  /// ChArUco: an image is used with at least this many interpolated corners, not all on one
+  /// line. A view's homography (the pose initialisation in cv::calibrateCamera) needs 4
+  /// non-collinear points; 6 leaves redundancy so one poor corner cannot carry a view.
+  int min_charuco_corners = 6;
   bool fix_principal_point = false;
   bool zero_tangential = false;  ///< fix p1 = p2 = 0
   bool fix_k3 = false;           ///< estimate only k1, k2 (and p1, p2)
@@ -55,6 +86,8 @@ struct CalibrationView {
   std::string name;
   bool used = false;       ///< pattern found and used
   std::string reason;      ///< why not used (e.g. "chessboard 9x6 not found")
+  int points = 0;          ///< corners used (the whole grid for a chessboard)
+  int markers = 0;         ///< ChArUco: markers detected
   double rms_px = 0.0;     ///< RMS reprojection error of this image [px] (used images only)
   Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();  ///< target pose in C (used only)
 };

@@ -88,6 +88,29 @@ struct ChessboardTarget {
 cv::Mat render_chessboard_target(const ChessboardTarget& target, const CameraModel& camera,
                                  const Eigen::Isometry3d& X_CT, const RenderOptions& options = {});
 
+/// A printed planar target given as a grey image, e.g. a ChArUco board drawn by OpenCV's
+/// cv::aruco::CharucoBoard::draw (the real marker bits), on white paper.
+///
+/// Target frame T: origin at the image's top-left corner, x_T along the image columns (right),
+/// y_T down the rows, z_T into the paper (T looks like a camera facing the paper); the paper
+/// lies in z = 0. Image pixel (column i, row j) covers x_T in [i, i+1) texel_m,
+/// y_T in [j, j+1) texel_m, so pixel-edge coordinates times texel_m are T coordinates.
+///
+///     T o-----> x_T  (image columns)
+///       |  image
+///       v y_T (image rows)
+struct PlanarTarget {
+  cv::Mat image;           ///< CV_8UC1: 0 black ink ... 255 white paper
+  double texel_m = 5e-4;   ///< side of one image pixel on the paper [m]
+  double margin_m = 0.0;   ///< white paper around the image [m]
+};
+
+/// Renders `target` at pose X_CT (target frame T in camera C) in front of a grey background,
+/// like render_chessboard_target (bilinear texture lookup, then the same optics/sensor).
+/// @throws std::invalid_argument for an empty/non-CV_8UC1 image or a non-positive texel_m.
+cv::Mat render_planar_target(const PlanarTarget& target, const CameraModel& camera,
+                             const Eigen::Isometry3d& X_CT, const RenderOptions& options = {});
+
 /// `n` varied target poses X_CT for a calibration set (deterministic for `seed`): tilted up to
 /// ~35 deg about x and y and ~17 deg about z, spanning 40-75 % of the image width, centred
 /// anywhere in the middle half of the image, with the whole target (paper included) inside the
