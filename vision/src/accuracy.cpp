@@ -62,6 +62,7 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
       ++report.plies;
       std::optional<board::Move> accepted;
       std::string reason;
+      std::string waiting;  // the reader's last "not stable yet" reason
       std::vector<cv::Mat> shots;
       for (int k = 0; k < 2 && !accepted && reason.empty(); ++k) {
         const cv::Mat img = shoot(next, ply);
@@ -74,6 +75,8 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
           reason = r.error().message;
         } else if (r->kind == FrameResult::Kind::kMove) {
           accepted = r->move;
+        } else if (r->kind == FrameResult::Kind::kWaiting) {
+          waiting = r->reason;
         }
       }
       if (!(accepted && *accepted == truth) && !o.failure_dir.empty()) {
@@ -96,7 +99,7 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
         ok = false;
       } else {
         ++report.refused;
-        report.failures.push_back(tag + (reason.empty() ? "no move after 2 frames" : reason) +
+        report.failures.push_back(tag + (reason.empty() ? "no move after 2 frames (" + waiting + ")" : reason) +
                                   " [before: " + pos.to_fen() + "]");
         ok = false;
       }
