@@ -12,5 +12,6 @@ chessarm_add_test(vision
     camera_calibration_test.cpp
     render_test.cpp
     perception_test.cpp
+    board_accuracy_test.cpp
   DEPS chessarm::vision
 )

@@ -73,24 +73,46 @@ cv::Vec3f board_colour(const board::BoardGeometry& g, const std::vector<TagCells
   return kBorder;
 }
 
-// Bilinear lookup of albedo (0..1) in a CV_8UC3 texture (albedo * 255) whose texel (i, j)
-// covers [i, i+1) x [j, j+1) * res.
-inline cv::Vec3f sample3(const cv::Mat& tex, double res, double x, double y) {
-  const float fx = static_cast<float>(x / res - 0.5), fy = static_cast<float>(y / res - 0.5);
-  int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
-  float ax = fx - i, ay = fy - j;
-  const int w = tex.cols, h = tex.rows;
-  if (i < 0) { i = 0; ax = 0; }
-  if (j < 0) { j = 0; ay = 0; }
-  if (i >= w - 1) { i = w - 2; ax = 1; }
-  if (j >= h - 1) { j = h - 2; ay = 1; }
-  const uint8_t* r0 = tex.ptr<uint8_t>(j) + 3 * i;
-  const uint8_t* r1 = tex.ptr<uint8_t>(j + 1) + 3 * i;
-  const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
-  constexpr float k = 1.0f / 255.0f;
-  return cv::Vec3f((w00 * r0[0] + w01 * r0[3] + w10 * r1[0] + w11 * r1[3]) * k,
-                   (w00 * r0[1] + w01 * r0[4] + w10 * r1[1] + w11 * r1[4]) * k,
-                   (w00 * r0[2] + w01 * r0[5] + w10 * r1[2] + w11 * r1[5]) * k);
+// Integral of the texture over [0, x] x [0, y] (x, y in texels, albedo * 255) from its
+// summed-area table `sat` ((n+1) x (n+1), CV_32SC3, cv::integral). Exact: for a texture that is
+// constant over each texel the integral is bilinear inside each texel, so bilinear
+// interpolation between the table's entries reproduces it.
+inline cv::Vec3d texture_integral(const cv::Mat& sat, double x, double y) {
+  const int n = sat.cols - 1;
+  x = std::clamp(x, 0.0, static_cast<double>(n));
+  y = std::clamp(y, 0.0, static_cast<double>(n));
+  const int i = std::min(static_cast<int>(x), n - 1), j = std::min(static_cast<int>(y), n - 1);
+  const double ax = x - i, ay = y - j;
+  const cv::Vec3i* r0 = sat.ptr<cv::Vec3i>(j) + i;
+  const cv::Vec3i* r1 = sat.ptr<cv::Vec3i>(j + 1) + i;
+  cv::Vec3d out;
+  for (int c = 0; c < 3; ++c) {
+    out[c] = (1 - ay) * ((1 - ax) * r0[0][c] + ax * r0[1][c]) +
+             ay * ((1 - ax) * r1[0][c] + ax * r1[1][c]);
+  }
+  return out;
+}
+
+// Mean albedo (0..1) of the surface texture over the box [x - hx, x + hx] x [y - hy, y + hy]
+// [m] of the plane: the pixel's footprint, so that a pixel integrates the light over its area as
+// a sensor does. A point sample would not: an edge's sub-pixel position would be lost to the
+// pixel grid (for an edge along a pixel row, the whole edge at once), and the tag corners
+// measured on the render would be off by up to ~0.5 px in a pattern fixed by the camera pose
+// (docs/vision_render.md, "Board"). The box is at least one texel wide (the footprint of a
+// bilinear lookup, which is the texel box filtered once more).
+inline cv::Vec3f sample_footprint(const cv::Mat& sat, double res, double x, double y, double hx,
+                                  double hy) {
+  hx = std::max(hx, 0.5 * res);
+  hy = std::max(hy, 0.5 * res);
+  const double n = sat.cols - 1;
+  const double x0 = std::clamp((x - hx) / res, 0.0, n), x1 = std::clamp((x + hx) / res, 0.0, n);
+  const double y0 = std::clamp((y - hy) / res, 0.0, n), y1 = std::clamp((y + hy) / res, 0.0, n);
+  const double area = (x1 - x0) * (y1 - y0);  // >= 1/4 texel^2 for a point on the board
+  const cv::Vec3d s = texture_integral(sat, x1, y1) - texture_integral(sat, x0, y1) -
+                      texture_integral(sat, x1, y0) + texture_integral(sat, x0, y0);
+  const double k = 1.0 / (255.0 * area);
+  return cv::Vec3f(static_cast<float>(s[0] * k), static_cast<float>(s[1] * k),
+                   static_cast<float>(s[2] * k));
 }
 
 struct ShadowMap {
@@ -183,6 +205,7 @@ struct RenderCache {
   static constexpr size_t kMaxRayTables = 3;
   std::string board_key;
   cv::Mat board_tex;  // CV_8UC3, albedo * 255
+  cv::Mat board_sat;  // its summed-area table, CV_32SC3, (n+1) x (n+1) (255 n^2 < 2^31)
 
   // Per-pixel viewing rays. Exact undistortion (CameraModel::ray) runs on a grid every
   // kStep pixels and is interpolated bilinearly in between: the distortion model is smooth, so
@@ -227,9 +250,10 @@ struct RenderCache {
     return ray_tables.back().rays;
   }
 
+  // The board texture's summed-area table (the texture itself is kept in board_tex).
   const cv::Mat& texture_for(const board::BoardGeometry& g) {
     const std::string key = geometry_key(g);
-    if (key == board_key && !board_tex.empty()) return board_tex;
+    if (key == board_key && !board_sat.empty()) return board_sat;
     if (g.tag_family != "tag36h11") {
       throw std::invalid_argument("board.tag_family = " + g.tag_family +
                                   ": the renderer draws tag36h11 only");
@@ -258,8 +282,9 @@ struct RenderCache {
       }
     });
     board_tex = tex;
+    cv::integral(tex, board_sat, CV_32S);
     board_key = key;
-    return board_tex;
+    return board_sat;
   }
 
   // The sensor: exposure gain (with the optional gradient) and noise, float image -> 8 bit.
@@ -342,7 +367,7 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
   }
   const CameraModel cam = o.supersample > 1 ? camera_in.scaled(o.supersample) : camera_in;
   const std::vector<cv::Vec2f>& rays = impl_->rays_for(cam);
-  const cv::Mat& tex = impl_->texture_for(g);
+  const cv::Mat& sat = impl_->texture_for(g);
 
   // Solids: pieces and the hand.
   std::vector<detail::Solid> solids;
@@ -452,7 +477,23 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
           t = -o_B.z() / d.z();
           const double x = o_B.x() + t * d.x(), y = o_B.y() + t * d.y();
           if (x >= 0.0 && y >= 0.0 && x <= Lb && y <= Lb) {
-            c = sample3(tex, kTexel, x, y);
+            // The pixel's footprint on the surface, from where the rays of the next pixel to
+            // the right and of the one below meet it (half of each step, both axes).
+            const int un = u + 1 < W ? u + 1 : std::max(u - 1, 0);
+            const int vn = v + 1 < H ? v + 1 : std::max(v - 1, 0);
+            const cv::Vec2f& ru = ray_row[un];
+            const cv::Vec2f& rv = rays[static_cast<size_t>(vn) * W + u];
+            const Eigen::Vector3f d_u = R_BC * Eigen::Vector3f(ru[0], ru[1], 1.0f);
+            const Eigen::Vector3f d_v = R_BC * Eigen::Vector3f(rv[0], rv[1], 1.0f);
+            double hx = 0.0, hy = 0.0;
+            for (const Eigen::Vector3f* dp : {&d_u, &d_v}) {
+              const Eigen::Vector3f& dn = *dp;
+              if (!(dn.z() < -1e-7f)) continue;
+              const double tn = -o_B.z() / dn.z();
+              hx += 0.5 * std::abs(o_B.x() + tn * dn.x() - x);
+              hy += 0.5 * std::abs(o_B.y() + tn * dn.y() - y);
+            }
+            c = sample_footprint(sat, kTexel, x, y, hx, hy);
             light = amb + I * Lz * shadow.at(x, y);
           } else {
             bool on_plate = false;
