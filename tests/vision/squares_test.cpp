@@ -140,6 +140,33 @@ TEST_CASE("Squares: a reference frame of a known position is learned and reused"
   CHECK(check_reading(read(img, cam, g, &ref), p) <= 2);
 }
 
+TEST_CASE("Squares: more white pieces than empty squares among the dark squares still read white") {
+  // 12 white pieces stand on dark squares, 10 black ones, so only 10 dark squares are empty:
+  // the dark squares' most common colour is the white pieces' base, not the empty square. The
+  // empty prototype of an occupied square must come from squares the reference knew empty
+  // (the failure of the generated set, seed 7 game 3 and seed 11 game 4: 11 white pieces on
+  // dark squares read as empty/white ties).
+  const board::BoardGeometry g;
+  const CameraModel cam = sim_camera();
+  const auto X_CB = camera_pose(g, 0.72, 0.15);
+  const auto p = fen("1n1qkb1r/p1p1p1p1/1p1p4/8/8/N1P1P1P1/1P1P1P1P/R1B1K1N1 w - - 0 1");
+  RenderOptions ro;
+  ro.seed = 1;
+  const cv::Mat ref_img = render_position(p, cam, X_CB, ro);
+  TagDetector det;
+  auto pose = locate_board(ref_img, cam, g, det);
+  REQUIRE(pose);
+  const SquareReference ref = make_reference(ref_img, cam, pose->X_CB, g, p);
+  ro.seed = 2;
+  const auto obs = read(render_position(p, cam, X_CB, ro), cam, g, &ref);
+  CHECK(check_reading(obs, p) <= 2);
+  int white_read = 0;
+  for (const char* s : {"a1", "c1", "e1", "g1", "b2", "d2", "f2", "h2", "a3", "c3", "e3", "g3"}) {
+    white_read += obs[*board::Square::parse(s)].state == SquareState::kWhite ? 1 : 0;
+  }
+  CHECK(white_read >= 11);
+}
+
 TEST_CASE("Stability: agreeing frames without motion are stable; motion and disagreement wait") {
   const auto a = SquareObservations::from_position(board::Position::start());
   auto b = a;

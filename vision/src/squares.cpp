@@ -525,8 +525,22 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
   Samples first;
   for (int i = 0; i < 64; ++i) sampler.sample(i, gain, &first);
   Prototypes protos;
-  std::vector<cv::Vec3d> light, dark;
-  for (int i = 0; i < 64; ++i) (is_light(i) ? light : dark).push_back(first.colour[static_cast<size_t>(i)]);
+  // The empty colour of each square class is the most common colour of that class in this
+  // frame -- over the squares the reference knew empty when there is one: with more pieces
+  // than empty squares of a class (12 white pieces on the 32 dark squares, 10 black, 10 empty)
+  // the class's most common colour is a piece's base, and every white piece on a dark square
+  // then reads as an empty/white tie (generated set, seed 7 game 3).
+  std::vector<cv::Vec3d> light, dark, light_all, dark_all;
+  for (int i = 0; i < 64; ++i) {
+    const size_t k = static_cast<size_t>(i);
+    (is_light(i) ? light_all : dark_all).push_back(first.colour[k]);
+    if (reference != nullptr && reference->known_empty[k]) {
+      (is_light(i) ? light : dark).push_back(first.colour[k]);
+    }
+  }
+  constexpr size_t kMinKnownEmpty = 4;  // fewer: the mode of a handful is no better
+  if (light.size() < kMinKnownEmpty) light = light_all;
+  if (dark.size() < kMinKnownEmpty) dark = dark_all;
   const cv::Vec3d light_mode = mode_colour(light, 25.0), dark_mode = mode_colour(dark, 25.0);
   for (int i = 0; i < 64; ++i) {
     const size_t k = static_cast<size_t>(i);
