@@ -40,9 +40,9 @@ int main() {
   const chessarm::arm::Dynamics dyn(chessarm::arm::RobotModel::ar4(chessarm::arm::Ar4Variant::kMk3));
   std::vector<ex> q, qd, qdd;
   for (int i = 0; i < 6; ++i) {
-    q.push_back(GiNaC::symbol("q" + std::to_string(i)));
-    qd.push_back(GiNaC::symbol("qd" + std::to_string(i)));
-    qdd.push_back(GiNaC::symbol("qdd" + std::to_string(i)));
+    q.emplace_back(GiNaC::symbol("q" + std::to_string(i)));
+    qd.emplace_back(GiNaC::symbol("qd" + std::to_string(i)));
+    qdd.emplace_back(GiNaC::symbol("qdd" + std::to_string(i)));
   }
   const ex g[3] = {0, 0, -chessarm::arm::kStandardGravity};
   std::vector<ex> tau(6);

@@ -26,8 +26,8 @@ ComputedTorqueGains ComputedTorqueGains::critically_damped(int dof, double omega
 }
 
 ComputedTorqueController::ComputedTorqueController(Dynamics model, ComputedTorqueGains gains,
-                                                   const Eigen::Vector3d& g_R)
-    : model_(std::move(model)), gains_(std::move(gains)), g_R_(g_R) {
+                                                   Eigen::Vector3d g_R)
+    : model_(std::move(model)), gains_(std::move(gains)), g_R_(std::move(g_R)) {
   const int n = model_.dof();
   if (gains_.kp.size() != n || gains_.kd.size() != n) {
     throw std::invalid_argument("computed-torque gains: kp has " +

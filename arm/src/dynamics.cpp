@@ -117,7 +117,7 @@ DynParams build(const RobotModel& model) {
     L.h = {h.x(), h.y(), h.z()};
     const Eigen::Matrix3d Io = I.I_C - I.mass * skew(I.p_LC) * skew(I.p_LC);
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) L.Io[static_cast<std::size_t>(r * 3 + c)] = Io(r, c);
+      for (int c = 0; c < 3; ++c) L.Io[static_cast<std::size_t>(r) * 3 + static_cast<std::size_t>(c)] = Io(r, c);
     P.links.push_back(L);
   }
   const Eigen::Isometry3d X_nE = M[static_cast<std::size_t>(n - 1)].inverse() *
@@ -165,7 +165,7 @@ void Dynamics::fk(const double* q, double* X_RE) const noexcept {
   detail::link_frames<double>(*params_, q, X.data());
   const detail::Tf<double>& E = X[static_cast<std::size_t>(params_->n)];
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) X_RE[c * 4 + r] = E.R[static_cast<std::size_t>(r * 3 + c)];
+    for (int c = 0; c < 3; ++c) X_RE[c * 4 + r] = E.R[static_cast<std::size_t>(r) * 3 + static_cast<std::size_t>(c)];
     X_RE[12 + r] = E.p[static_cast<std::size_t>(r)];
     X_RE[r * 4 + 3] = 0.0;
   }

@@ -107,8 +107,8 @@ namespace {
 constexpr int kAtanSlots = 22;  // t1 x2, t2 x4, t3 x4, t4 x4, t5 x4, t6 x4
 
 #if defined(__GNUC__)
-typedef double V2d __attribute__((vector_size(16)));
-typedef std::int64_t V2i __attribute__((vector_size(16)));
+using V2d = double __attribute__((vector_size(16)));
+using V2i = std::int64_t __attribute__((vector_size(16)));
 
 inline V2d splat(double v) { return V2d{v, v}; }
 inline V2i bits(V2d v) { return std::bit_cast<V2i>(v); }
@@ -196,12 +196,9 @@ double atan2_fast_for_test(double y, double x) {
 CHESSARM_IK_CLONES void opw_inverse(const OpwParameters& o, const Eigen::Isometry3d& X_RE, double singular_tol,
                  const Vec6* q_seed, IkBranches& out) {
   // Target flange in the OPW frames (the AR4's are the model's own: skip the products).
-  // (Bitwise against the identity: cheaper than Eigen's isIdentity, and -0.0 only costs the
-  // general path.)
+  // (Exact comparison with the identity, cheaper than Eigen's isIdentity tolerance test.)
   static const Eigen::Matrix4d kIdentity = Eigen::Matrix4d::Identity();
-  const bool identity_frames =
-      std::memcmp(o.X_RO.matrix().data(), kIdentity.data(), sizeof(kIdentity)) == 0 &&
-      std::memcmp(o.X_FE.matrix().data(), kIdentity.data(), sizeof(kIdentity)) == 0;
+  const bool identity_frames = o.X_RO.matrix() == kIdentity && o.X_FE.matrix() == kIdentity;
   const Eigen::Isometry3d X = identity_frames ? X_RE : Eigen::Isometry3d(o.X_RO.inverse() * X_RE * o.X_FE.inverse());
   const Eigen::Matrix3d& R = X.linear();
   const double Cx = X.translation().x() - o.c4 * R(0, 2);
@@ -270,8 +267,8 @@ CHESSARM_IK_CLONES void opw_inverse(const OpwParameters& o, const Eigen::Isometr
   const bool small_offsets = (o.offset_rad.array().abs() <= kPi).all();
 
   for (int a = 0; a < 4; ++a) {
-    IkBranch& b0 = out.branch[static_cast<size_t>(a * 2)];
-    IkBranch& b1 = out.branch[static_cast<size_t>(a * 2 + 1)];
+    IkBranch& b0 = out.branch[static_cast<size_t>(a) * 2];
+    IkBranch& b1 = out.branch[static_cast<size_t>(a) * 2 + 1];
     const bool back = a >= 2, down = (a & 1) != 0;
     b0.label = {back, down, false};
     b1.label = {back, down, true};

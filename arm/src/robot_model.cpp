@@ -116,7 +116,7 @@ void RobotModel::finish(const std::string& what) {
         " joints");
   std::set<std::string> seen;
   for (const auto& nm : joint_names_)
-    if (!seen.insert(nm).second) bad(what + ": joint name '" + nm + "' appears twice");
+    if (!seen.insert(nm).second) bad(std::string(what).append(": joint name '").append(nm).append("' appears twice"));
   if (static_cast<int>(types_.size()) != n) bad(what + ": internal: joint types size mismatch");
   for (int i = 0; i < n; ++i) {
     const std::string j = what + ": screw axis of " + jname(joint_names_, i);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -38,11 +39,13 @@ std::vector<char> subtrees_with_movable(const urdf_xml::Robot& r) {
     for (const int jk : r.links[static_cast<size_t>(order[i])].child_joints)
       order.push_back(r.joints[static_cast<size_t>(jk)].child_link);
   std::vector<char> has(r.links.size(), 0);
-  for (auto it = order.rbegin(); it != order.rend(); ++it)
-    for (const int jk : r.links[static_cast<size_t>(*it)].child_joints) {
+  for (size_t k = order.size(); k-- > 0;) {
+    const auto l = static_cast<size_t>(order[k]);
+    for (const int jk : r.links[l].child_joints) {
       const urdf_xml::Joint& j = r.joints[static_cast<size_t>(jk)];
-      if (movable(j) || has[static_cast<size_t>(j.child_link)]) has[static_cast<size_t>(*it)] = 1;
+      if (movable(j) || has[static_cast<size_t>(j.child_link)]) has[l] = 1;
     }
+  }
   return has;
 }
 
@@ -132,7 +135,7 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const UrdfOption
       }
       if (next.size() > 1) {
         std::string names;
-        for (const int jk : next) names += (names.empty() ? "'" : ", '") + joint(jk).child + "'";
+        for (const int jk : next) names.append(names.empty() ? "'" : ", '").append(joint(jk).child).append("'");
         bad(src + ": link '" + link(cur).name + "' branches into " + names + ": set tip_link to choose the chain");
       }
       if (next.empty()) {
@@ -190,8 +193,8 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const UrdfOption
     m.inertias_.push_back(link_inertia(child));
     X_last = X;
     if (j.type == UrdfType::kContinuous) {
-      lower.push_back(-INFINITY);
-      upper.push_back(INFINITY);
+      lower.push_back(-std::numeric_limits<double>::infinity());
+      upper.push_back(std::numeric_limits<double>::infinity());
     } else {
       // The reader guarantees a <limit> on revolute and prismatic joints.
       if (!(j.limit->lower <= j.limit->upper))

@@ -21,6 +21,7 @@ std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
   const auto n_nodes = static_cast<std::size_t>(graph.size());
   std::vector<char> live(n_nodes, 0);
   std::vector<int> stack;
+  stack.reserve(outputs.size());
   for (const Output& o : outputs) stack.push_back(o.node);
   while (!stack.empty()) {
     const int id = stack.back();
@@ -109,7 +110,7 @@ std::string emit_body(const Graph& graph, const std::vector<Output>& outputs,
       case Op::kCos: expr = "std::cos(" + ref(n.a) + ")"; break;
     }
     name[i] = "t" + std::to_string(temp++);
-    body += indent + "const double " + name[i] + " = " + expr + ";\n";
+    body.append(indent).append("const double ").append(name[i]).append(" = ").append(expr).append(";\n");
   }
   for (const Output& o : outputs) {
     body += indent + o.lhs + " = " + ref(o.node) + ";\n";

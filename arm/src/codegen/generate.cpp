@@ -10,6 +10,7 @@ namespace {
 
 std::vector<Sym> inputs(const std::string& name, int n) {
   std::vector<Sym> v;
+  v.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) v.push_back(Sym::input(name + "[" + std::to_string(i) + "]"));
   return v;
 }
@@ -100,13 +101,14 @@ inline void batch_sincos(const double* x, double* s, double* c) noexcept {
 
 )";
 
-GeneratedFunction make(const Graph& g, std::string name, std::string params,
+GeneratedFunction make(const Graph& g, std::string name, const std::string& params,
                        const std::vector<std::string>& used_params, std::string doc,
                        const std::vector<Output>& outs, bool fast_trig) {
   GeneratedFunction f;
   f.name = std::move(name);
   f.declaration = "void " + f.name + "(" + params + ") noexcept";
   std::vector<int> roots;
+  roots.reserve(outs.size());
   for (const auto& o : outs) roots.push_back(o.node);
   f.ops = g.count(roots);
   f.doc = std::move(doc);
@@ -202,7 +204,7 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
     for (int c = 0; c < 4; ++c) {
       for (int r = 0; r < 4; ++r) {
         int id = g.zero();
-        if (r < 3 && c < 3) id = E.R[static_cast<std::size_t>(r * 3 + c)].id;
+        if (r < 3 && c < 3) id = E.R[static_cast<std::size_t>(r) * 3 + static_cast<std::size_t>(c)].id;
         if (r < 3 && c == 3) id = E.p[static_cast<std::size_t>(r)].id;
         if (r == 3 && c == 3) id = g.one();
         outs.push_back({"X_RE[" + std::to_string(c * 4 + r) + "]", id});

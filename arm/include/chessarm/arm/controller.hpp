@@ -32,7 +32,7 @@ class ComputedTorqueController {
   /// @throws std::invalid_argument naming the gain vector and joint for a wrong size, a
   /// non-positive kp or a negative kd.
   ComputedTorqueController(Dynamics model, ComputedTorqueGains gains,
-                           const Eigen::Vector3d& g_R = standard_gravity());
+                           Eigen::Vector3d g_R = standard_gravity());
 
   /// The torque command for state `x` and reference `ref` (q, qd, qdd) [N m].
   Eigen::VectorXd torque(const JointState& x, const TrajectoryPoint& ref) const;
