@@ -4,6 +4,7 @@ chessarm_add_test(app SOURCES
   board_cli_test.cpp
   arm_model_cli_test.cpp
   render_cli_test.cpp
+  charuco_cli_test.cpp
   hand_eye_test.cpp
   hand_eye_file_test.cpp
   config_test.cpp

@@ -1,9 +1,11 @@
 // chessarm calibrate camera|...: calibration flows. Each verb is one function in the table
 // below; `calibrate hand-eye` is added by the play loop next to `camera`.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
@@ -20,27 +22,83 @@ struct Verb {
   int (*run)(const Args& args);
 };
 
+// `calibrate camera --print-pattern FILE.png`: the ChArUco board as OpenCV draws it (the
+// markers' real bits) at --dpi, with a one-square white margin, so that it prints to scale.
+int print_pattern(const vision::CalibrationPattern& pattern, const std::string& path,
+                  const cli::ArgParser& p) {
+  if (pattern.kind != vision::PatternKind::kCharuco) {
+    throw cli::UsageError("--print-pattern needs a charuco:... --pattern (got " + pattern.name() + ")");
+  }
+  const long long dpi = *p.get_int("dpi");
+  if (dpi < 72 || dpi > 1200) throw cli::UsageError("--dpi " + std::to_string(dpi) + ": must be in 72..1200");
+  const int px = static_cast<int>(std::lround(pattern.square_m / 0.0254 * static_cast<double>(dpi)));
+  if (px < 10) {
+    throw cli::UsageError("--dpi " + std::to_string(dpi) + ": a " + std::to_string(pattern.square_m) +
+                          " m square would be " + std::to_string(px) + " px (need >= 10)");
+  }
+  cv::Mat board = vision::charuco_board_image(pattern, px);
+  cv::copyMakeBorder(board, board, px, px, px, px, cv::BORDER_CONSTANT, cv::Scalar(255));
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, board, {cv::IMWRITE_PNG_COMPRESSION, 9});
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "error: calibrate camera: cannot write %s: %s\n", path.c_str(), e.err.c_str());
+    return 1;
+  }
+  if (!ok) {
+    std::fprintf(stderr, "error: calibrate camera: cannot write %s\n", path.c_str());
+    return 1;
+  }
+  std::printf("wrote %s: %s board (%s, %.1f mm squares, %.1f mm markers), %dx%d px with a one-square "
+              "margin; print it at %lld dpi without scaling and check that a square measures "
+              "%.1f mm\n",
+              path.c_str(), pattern.name().c_str(), pattern.dictionary.c_str(),
+              pattern.square_m * 1000.0, pattern.marker_m * 1000.0, board.cols, board.rows, dpi,
+              pattern.square_m * 1000.0);
+  return 0;
+}
+
 int run_calibrate_camera(const Args& args) {
   cli::ArgParser p("calibrate camera",
                    "camera intrinsics and lens distortion from images of a printed chessboard "
-                   "(cv::findChessboardCorners + cornerSubPix + cv::calibrateCamera); images "
-                   "without the pattern are reported and skipped");
+                   "(cv::findChessboardCorners + cornerSubPix) or ChArUco board (cv::aruco "
+                   "markers + interpolateCornersCharuco; works with the board partly out of view "
+                   "or covered), then cv::calibrateCamera; images without the pattern are "
+                   "reported and skipped");
   p.option("images", "DIR", "folder of .png/.jpg/.jpeg/.bmp/.tif images (sorted by name)")
-      .option("pattern", "PATTERN", "chessboard:COLSxROWS:SQUARE_M (inner corners, metres)",
+      .option("pattern", "PATTERN",
+              "chessboard:COLSxROWS:SQUARE_M (inner corners, metres) or "
+              "charuco:SQUARESXxSQUARESY:SQUARE_M:MARKER_M[:DICT] (squares, metres; DICT "
+              "default DICT_5X5_100)",
               "chessboard:9x6:0.025")
       .option("out", "CAM.yaml", "write the camera (OpenCV FileStorage YAML)")
       .option("name", "NAME", "camera_name written to --out", "calibrated")
       .option("min-views", "N", "fail with fewer usable images", "3")
+      .option("min-corners", "N", "ChArUco: use an image with at least N corners (>= 4)", "6")
+      .option("print-pattern", "FILE.png",
+              "instead of calibrating, write the ChArUco --pattern as an image to print")
+      .option("dpi", "N", "resolution of --print-pattern [dots per inch]", "300")
       .flag("fix-k3", "estimate k1, k2, p1, p2 only (k3 = 0); for few or central views")
       .flag("zero-tangent", "fix p1 = p2 = 0")
       .flag("json", "print the result as JSON");
   p.parse(args);
-  if (!p.has("images")) throw cli::UsageError("--images DIR is required");
   auto pattern = vision::CalibrationPattern::parse(p.get_or("pattern", "chessboard:9x6:0.025"));
   if (!pattern) {
     std::fprintf(stderr, "error: calibrate camera: %s\n", pattern.error().message.c_str());
     return 2;
   }
+  if (p.has("print-pattern")) return print_pattern(*pattern, *p.get("print-pattern"), p);
+  if (!p.has("images")) throw cli::UsageError("--images DIR is required");
+  vision::CalibrationOptions opt;
+  const long long min_views = *p.get_int("min-views");
+  if (min_views < 1) throw cli::UsageError("--min-views must be >= 1");
+  opt.min_views = static_cast<int>(min_views);
+  const long long min_corners = *p.get_int("min-corners");
+  if (min_corners < 4) {
+    throw cli::UsageError("--min-corners " + std::to_string(min_corners) +
+                          ": must be >= 4 (a view's homography needs 4 points)");
+  }
+  opt.min_charuco_corners = static_cast<int>(min_corners);
   const std::filesystem::path dir = *p.get("images");
   if (!std::filesystem::is_directory(dir)) {
     std::fprintf(stderr, "error: calibrate camera: --images %s: not a directory\n", dir.c_str());
@@ -63,10 +121,6 @@ int run_calibrate_camera(const Args& args) {
   }
   std::vector<vision::CalibrationImage> images;
   for (const auto& f : files) images.push_back({f.filename().string(), cv::imread(f.string())});
-  vision::CalibrationOptions opt;
-  const long long min_views = *p.get_int("min-views");
-  if (min_views < 1) throw cli::UsageError("--min-views must be >= 1");
-  opt.min_views = static_cast<int>(min_views);
   opt.fix_k3 = p.has("fix-k3");
   opt.zero_tangential = p.has("zero-tangent");
   auto result = vision::calibrate_camera(images, *pattern, opt);
@@ -86,8 +140,10 @@ int run_calibrate_camera(const Args& args) {
     nlohmann::json views = nlohmann::json::array();
     for (const auto& v : result->views) {
       nlohmann::json j{{"image", v.name}, {"used", v.used}};
+      if (pattern->kind == vision::PatternKind::kCharuco) j["markers"] = v.markers;
       if (v.used) {
         j["rms_px"] = v.rms_px;
+        j["points"] = v.points;
       } else {
         j["reason"] = v.reason;
       }
@@ -109,7 +165,7 @@ int run_calibrate_camera(const Args& args) {
   std::printf("\n  RMS reprojection error %.4f px\n", result->rms_px);
   for (const auto& v : result->views) {
     if (v.used) {
-      std::printf("  %-24s %.4f px\n", v.name.c_str(), v.rms_px);
+      std::printf("  %-24s %.4f px  (%d corners)\n", v.name.c_str(), v.rms_px, v.points);
     } else {
       std::printf("  %-24s rejected: %s\n", v.name.c_str(), v.reason.c_str());
     }
@@ -120,7 +176,7 @@ int run_calibrate_camera(const Args& args) {
 
 // The verbs of `chessarm calibrate`, in help order.
 const Verb kVerbs[] = {
-    {"camera", "intrinsics + distortion from chessboard images", run_calibrate_camera},
+    {"camera", "intrinsics + distortion from chessboard or ChArUco images", run_calibrate_camera},
     {"hand-eye", "camera pose in the robot base (eye-to-hand) and the board pose", run_calibrate_hand_eye},
 };
 
