@@ -10,7 +10,7 @@
 namespace fs = std::filesystem;
 
 TEST_SUITE("slow") {
-TEST_CASE("HandEye: simulated calibration meets 1 mm / 0.1 deg for X_RC, 1 mm for X_RB") {
+TEST_CASE("HandEye: simulated calibration meets 1 mm / 0.1 deg for X_RC and X_RB") {
   const fs::path d = cli_run::scratch("handeye_accuracy");
   const auto r = cli_run::run(CHESSARM_EXE,
                               {"calibrate", "hand-eye", "--json", "--speed", "3", "--out",
@@ -27,9 +27,11 @@ TEST_CASE("HandEye: simulated calibration meets 1 mm / 0.1 deg for X_RC, 1 mm fo
   CHECK(rc_t <= 1e-3);
   CHECK(rc_r <= 0.1 * kDeg);
   CHECK(rb_t <= 1e-3);
-  // The full board rotation is ~0.13 deg off (its tilt: docs/play.md); flattened to the table,
-  // as the play loop uses it, the heading error is what remains.
-  (void)rb_r;
+  // The full board rotation, over 10 frames and from the single frame the play loop uses. It
+  // was 0.13 deg (a tilt) while the renderer point-sampled the board: docs/play.md.
+  CHECK(rb_r <= 0.1 * kDeg);
+  CHECK(j.at("X_RB_single_frame_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
+  CHECK(j.at("X_RB_single_frame_error").at("translation_m").get<double>() <= 1e-3);
   CHECK(j.at("X_RB_flat_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
   CHECK(j.at("X_RB_flat_error").at("translation_m").get<double>() <= 1e-3);
   // The refinement is better than every closed-form method it started from.
