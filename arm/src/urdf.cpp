@@ -136,7 +136,9 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const UrdfOption
       if (next.size() > 1) {
         std::string names;
         for (const int jk : next) names.append(names.empty() ? "'" : ", '").append(joint(jk).child).append("'");
-        bad(src + ": link '" + link(cur).name + "' branches into " + names + ": set tip_link to choose the chain");
+        std::string msg = src;
+        bad(msg.append(": link '").append(link(cur).name).append("' branches into ").append(names).append(
+            ": set tip_link to choose the chain"));
       }
       if (next.empty()) {
         if (fixed_leaves.size() == 1) {
