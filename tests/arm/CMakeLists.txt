@@ -9,6 +9,7 @@ chessarm_add_test(arm
     driver_ros_test.cpp
     driver_annin_test.cpp
     driver_gripper_test.cpp
+    driver_sim_clock_test.cpp
     dynamics_test.cpp
     dynamics_codegen_test.cpp
     dynamics_controller_test.cpp

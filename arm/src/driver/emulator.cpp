@@ -5,12 +5,14 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <numbers>
 #include <stdexcept>
+#include <thread>
 
 #include "chessarm/arm/driver/firmware_emulator.hpp"
 #include "driver/emulator_impl.hpp"
@@ -102,6 +104,15 @@ FirmwareEmulator::Impl::Impl(EmulatorOptions o) : options(std::move(o)), params(
   if (!(options.time_scale > 0.0) || !std::isfinite(options.time_scale)) {
     throw std::invalid_argument("emulator.time_scale = " + std::to_string(options.time_scale) +
                                 ": must be a finite number > 0");
+  }
+  if (!(options.max_wake_step_s > 0.0) || !std::isfinite(options.max_wake_step_s)) {
+    throw std::invalid_argument("emulator.max_wake_step_s = " +
+                                std::to_string(options.max_wake_step_s) +
+                                ": must be a finite number > 0 [s]");
+  }
+  if (!(options.lockstep_s >= 0.0) || !std::isfinite(options.lockstep_s)) {
+    throw std::invalid_argument("emulator.lockstep_s = " + std::to_string(options.lockstep_s) +
+                                ": must be a finite number >= 0 [s] (0 = no lockstep)");
   }
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(kAr4Joints);
   if (options.initial_q) {
@@ -202,6 +213,7 @@ void FirmwareEmulator::Impl::teensy_write(std::string bytes) {
   if (!teensy_connected) return;
   if (drop_next > 0) {
     --drop_next;
+    reply_owed = true;
     return;
   }
   if (garble_next > 0) {
@@ -279,6 +291,18 @@ bool FirmwareEmulator::Impl::moving() const {
   return false;
 }
 
+bool FirmwareEmulator::Impl::host_driven_motion() const {
+  if (op.kind != BlockingOp::Kind::kNone || !teensy_connected || estop_latched) return false;
+  // A host waiting for a reply the firmware dropped or delays is not stalled: the arm runs on
+  // its last command for the host's whole reply timeout, as on the board.
+  if (reply_owed || !delayed.empty()) return false;
+  for (const auto& j : joints) {
+    if (j.mode == SimJoint::Mode::kTarget) return true;
+    if (j.mode == SimJoint::Mode::kVelocity && (j.vcmd != 0.0 || j.vel != 0.0)) return true;
+  }
+  return false;
+}
+
 void FirmwareEmulator::Impl::poll_once() {
   pollfd fds[3];
   int n = 0;
@@ -291,6 +315,12 @@ void FirmwareEmulator::Impl::poll_once() {
     if (moving() || !delayed.empty()) timeout_ms = 1;
   }
   ::poll(fds, static_cast<nfds_t>(n), timeout_ms);
+  int stall = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::swap(stall, stall_ms);
+  }
+  if (stall > 0) std::this_thread::sleep_for(std::chrono::milliseconds(stall));
   std::vector<GripperEvent> fire;
   std::function<void(const GripperEvent&)> callback;
   {
@@ -313,8 +343,18 @@ void FirmwareEmulator::Impl::poll_once() {
 
 void FirmwareEmulator::Impl::advance_to_now() {
   const auto now = Clock::now();
-  const double h = std::chrono::duration<double>(now - wall_last).count() * options.time_scale;
+  double h = std::chrono::duration<double>(now - wall_last).count() * options.time_scale;
   wall_last = now;
+  if (options.simulation_clock && moving()) {
+    // A wake-up advances the world by a bounded step: a serving thread that was not scheduled
+    // freezes the simulated world (the host's clock is sim_time(), it freezes with it).
+    h = std::min(h, options.max_wake_step_s * options.time_scale);
+    if (options.lockstep_s > 0.0 && host_driven_motion()) {
+      // Lockstep: the arm runs on its last command at most lockstep_s past that command's
+      // arrival, then the world waits for the host.
+      h = std::min(h, std::max(0.0, last_line_sim_t + options.lockstep_s - sim_t));
+    }
+  }
   if (h <= 0.0) return;
   if (!moving()) {
     sim_t += h;
@@ -428,6 +468,8 @@ void FirmwareEmulator::Impl::read_teensy() {
 
 void FirmwareEmulator::Impl::on_teensy_line(const std::string& line) {
   ++rx_lines;
+  last_line_sim_t = sim_t;
+  reply_owed = false;
   std::string logged = line;
   while (!logged.empty() && (logged.back() == '\n' || logged.back() == '\r')) logged.pop_back();
   if (log.size() < 200000) log.push_back(logged);
@@ -619,6 +661,10 @@ bool FirmwareEmulator::in_error_state() const {
 double FirmwareEmulator::sim_time() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->sim_t;
+}
+void FirmwareEmulator::stall_serving_thread(int wall_ms) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->stall_ms = std::max(0, wall_ms);
 }
 const EmulatorOptions& FirmwareEmulator::options() const { return impl_->options; }
 

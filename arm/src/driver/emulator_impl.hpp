@@ -86,6 +86,7 @@ struct FirmwareEmulator::Impl {
   std::array<double, 6> reported_deg() const;  // what the firmware believes [deg]
   Eigen::VectorXd true_q() const;
   bool moving() const;
+  bool host_driven_motion() const;  // the arm moves under streamed MV/MT commands
   void stop_all_motion();
   void motion_step(SimJoint& j, double h) const;
   void press_estop_locked();
@@ -125,6 +126,9 @@ struct FirmwareEmulator::Impl {
 
   std::chrono::steady_clock::time_point wall_last;
   double sim_t = 0.0;
+  double last_line_sim_t = 0.0;  // arrival of the last Teensy command line [s, simulated]
+  int stall_ms = 0;              // stall_serving_thread()
+  bool reply_owed = false;       // a reply was dropped since the last received line
   std::array<SimJoint, 6> joints;
   bool estop_latched = false;
   bool estop_button = false;

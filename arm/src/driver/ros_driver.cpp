@@ -9,6 +9,7 @@
 // streamer compares positions.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <thread>
 
@@ -320,7 +321,16 @@ Expected<StreamReport, DriverError> Ros21Driver::stream(const JointTrajectory& t
   StreamReport report;
   const double T = trajectory.duration();
   const double period_wall = 1.0 / o.rate_hz / scale;
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(period_wall));
   const auto start = Clock::now();
+  // Trajectory time: the wall clock x time_scale, or the simulated world's clock.
+  const std::function<double()>& world = options_.clock;
+  const double world0 = world ? world() : 0.0;
+  auto traj_time = [&](Clock::time_point now) {
+    return world ? world() - world0 : std::chrono::duration<double>(now - start).count() * scale;
+  };
+  auto next_wake = start;
   Eigen::VectorXd e_last = Eigen::VectorXd::Zero(kAr4Joints);
   Eigen::VectorXd v_prev = Eigen::VectorXd::Zero(kAr4Joints);  // the arm starts at rest
   double t_prev_cmd = 0.0;
@@ -336,10 +346,11 @@ Expected<StreamReport, DriverError> Ros21Driver::stream(const JointTrajectory& t
     return Unexpected<DriverError>(DriverError{e.code, e.message + "; arm stopped (zero velocity)"});
   };
   for (int k = 0;; ++k) {
-    std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                              std::chrono::duration<double>(k * period_wall)));
+    std::this_thread::sleep_until(next_wake);
     const auto t_send = Clock::now();
-    const double t = std::chrono::duration<double>(t_send - start).count() * scale;
+    // After a late wake-up the next cycle is one period later, not a burst of catch-up cycles.
+    next_wake = std::max(next_wake, t_send - period) + period;
+    const double t = traj_time(t_send);
     std::string command;
     TrajectoryPoint p;
     if (!settling && t >= T) {

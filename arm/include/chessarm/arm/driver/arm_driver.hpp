@@ -49,6 +49,12 @@ struct ConnectOptions {
   /// Simulated-time factor: 1 for real hardware; k > 1 plays trajectories k times faster in
   /// wall time and must equal the emulator's EmulatorOptions::time_scale.
   double time_scale = 1.0;
+  /// The streamer's trajectory clock [s, any origin]. Empty (real hardware): the wall clock x
+  /// time_scale. Simulation: the world's clock, FirmwareEmulator::sim_time() of an emulator
+  /// with EmulatorOptions::simulation_clock, so a frozen simulated world pauses the
+  /// trajectory instead of letting it run ahead (docs/arm_driver.md "Simulation clock").
+  /// Reply timeouts stay in wall time.
+  std::function<double()> clock;
   /// Joint limits used by home/park/move_joints (defaults to ar4_joint_limits(model)).
   std::optional<JointLimits> limits;
   /// ROS firmware: JC calibration sequence (type digit + joint order), Annin fork default.

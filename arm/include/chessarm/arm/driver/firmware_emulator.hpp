@@ -61,6 +61,23 @@ struct EmulatorOptions {
   /// (FW6.3 compiles in -1, 1.5, 4.1, -2, 3.1, -0.5; zeros make the emulator exact).
   std::array<double, kAr4Joints> annin_cal_base_offset_deg{};
   std::vector<Fault> faults;
+  /// Simulation clock (docs/arm_driver.md "Simulation clock"), for a host in the same process
+  /// that reads sim_time() as its clock (ConnectOptions::clock). Off (the default): the
+  /// simulated clock is the wall clock x time_scale, as for firmware-sim and a host elsewhere.
+  /// On: (1) while the arm moves, one wake-up of the serving thread advances the simulated
+  /// time by at most max_wake_step_s x time_scale, so a serving thread the host OS did not
+  /// schedule freezes the simulated world instead of integrating the whole stall on the last
+  /// command in one jump (the real firmware never stalls); (2) lockstep: while the arm moves
+  /// under the host's commands (no blocking routine, link connected) the simulated time runs
+  /// at most lockstep_s past the arrival of the last command line, so a stalled host lets the
+  /// arm run on its last command for at most that long (3 periods of the 100 Hz stream: a
+  /// real-time host's jitter), then the world waits for the host (the lockstep of PX4's SITL
+  /// simulation, docs.px4.io "Lockstep Simulation"). Not locked: a host that waits for a
+  /// reply the firmware dropped or delays (faults), a USB unplug (kDisconnect), an E-stop -
+  /// there the arm runs on as on the real board.
+  bool simulation_clock = false;
+  double max_wake_step_s = 0.002;  ///< [s, wall] per wake-up; > 0
+  double lockstep_s = 0.03;        ///< [s, simulated]; 0 = no lockstep
 };
 
 /// A gripper action the simulated world can react to (attach a piece when closing).
@@ -120,8 +137,12 @@ class FirmwareEmulator {
   std::vector<std::string> received_log() const;
   /// The ROS firmware is in its unrecoverable error state.
   bool in_error_state() const;
-  /// Simulated time since start [s].
+  /// Simulated time since start [s]: with EmulatorOptions::simulation_clock, the clock the
+  /// host's streamer must use (ConnectOptions::clock); without it, wall time x time_scale.
   double sim_time() const;
+  /// Test hook: the serving thread sleeps `wall_ms` at its next wake-up, outside its lock,
+  /// like a thread the host OS did not schedule (a stall of the simulator itself).
+  void stall_serving_thread(int wall_ms);
   const EmulatorOptions& options() const;
 
  private:

@@ -1,0 +1,201 @@
+// Simulation clock (docs/arm_driver.md "Simulation clock"): host stalls cost time, not
+// accuracy. Real stalls: the streamer's own thread sleeps in its per-cycle callback; the
+// emulator's serving thread sleeps through its test hook. Real driver, real pty, real emulator.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include "chessarm/arm/driver/serial_transport.hpp"
+#include "driver_test_util.hpp"
+
+using namespace chessarm;
+using namespace chessarm::arm;
+using namespace chessarm::arm::driver;
+using namespace chessarm::arm::driver::test;
+using namespace std::chrono_literals;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// An emulator at the soak's speed (3) and a connected ROS driver; with `sim_clock` the pair
+// runs on the simulated world's clock, as `chessarm play` does in simulation.
+Rig sim_rig(bool sim_clock) {
+  EmulatorOptions eo;
+  eo.protocol = Protocol::kRos21;
+  eo.time_scale = 3.0;
+  eo.with_gripper = false;
+  eo.simulation_clock = sim_clock;
+  Rig r;
+  r.emu = std::make_unique<FirmwareEmulator>(eo);
+  r.arm = make_arm_driver(eo.protocol);
+  ConnectOptions co;
+  co.time_scale = eo.time_scale;
+  if (sim_clock) {
+    FirmwareEmulator* emu = r.emu.get();
+    co.clock = [emu] { return emu->sim_time(); };
+  }
+  auto s = r.arm->connect(r.emu->device_path(), co);
+  REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
+  return r;
+}
+
+// The 50 deg J1 move at 0.85 of the limits (as the play loop plans): triangular, accelerating
+// for 1.4 s. A stall at t = 0.5 s leaves the firmware on a set-point of ~13 deg/s while the
+// plan speeds up.
+JointTrajectory test_move() {
+  return make_point_to_point(Eigen::VectorXd::Zero(6), deg(50, 10, -10, 20, 15, -20),
+                             ar4_joint_limits(Ar4Model::kMk3), 0.85);
+}
+
+enum class Stall { kStreamer, kEmulator };
+
+struct Run {
+  Expected<StreamReport, DriverError> result = StreamReport{};
+  double stall_wall_s = 0.0;        // measured length of the stall [s, wall]
+  double world_during_stall = 0.0;  // simulated time that passed meanwhile [s]
+  double max_error_rad = 0.0;       // over every cycle, from the cycle log
+  bool stalled = false;             // the stream reached t = 0.5 s and the stall was made
+};
+
+// Streams test_move() and stalls one side once, at the first cycle with t >= 0.5 s.
+Run stream_with_stall(Rig& rig, Stall kind, int stall_ms) {
+  Run run;
+  std::vector<StreamCycle> cycles;
+  std::size_t at = 0;
+  double sim0 = 0.0;
+  StreamOptions so;  // default tracking tolerance (3 deg): stricter than the play loop's
+  so.reply_timeout = 2000ms;
+  so.on_cycle = [&](const StreamCycle& c) {
+    cycles.push_back(c);
+    if (at != 0 || c.t < 0.5) return;
+    at = cycles.size();  // the cycle after the stall has index `at`
+    if (kind == Stall::kStreamer) {
+      sim0 = rig.emu->sim_time();
+      const auto w0 = Clock::now();
+      std::this_thread::sleep_for(std::chrono::milliseconds(stall_ms));  // this thread stalls
+      run.stall_wall_s = std::chrono::duration<double>(Clock::now() - w0).count();
+      run.world_during_stall = rig.emu->sim_time() - sim0;
+    } else {
+      rig.emu->stall_serving_thread(stall_ms);  // the simulator's thread stalls at its next
+    }                                           // wake-up: the next exchange waits for it
+  };
+  run.result = rig.arm->stream(test_move(), ar4_joint_limits(Ar4Model::kMk3), so);
+  for (const auto& c : cycles) {
+    run.max_error_rad = std::max(run.max_error_rad, (c.q_plan - c.q_measured).cwiseAbs().maxCoeff());
+  }
+  run.stalled = at > 0;
+  if (kind == Stall::kEmulator && at > 0 && at < cycles.size()) {
+    run.stall_wall_s = cycles[at].round_trip_ms / 1000.0;
+    run.world_during_stall = cycles[at].t - cycles[at - 1].t;
+  }
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("SimClock: a 500 ms stall of the streamer thread keeps the arm on the checked path") {
+  Rig rig = sim_rig(true);
+  const Run run = stream_with_stall(rig, Stall::kStreamer, 500);
+  REQUIRE_MESSAGE(run.result, (run.result ? "" : run.result.error().message));
+  REQUIRE(run.stalled);
+  CHECK(run.stall_wall_s >= 0.5);
+  // The arm ran on its last set-point for at most the lockstep horizon (0.03 s simulated),
+  // then the world waited: 1.5 s of simulated time would have passed on the wall clock.
+  CHECK(run.world_during_stall <= 0.03 + 0.01);
+  CHECK(run.max_error_rad < 1.5 * kDeg);
+  CHECK(run.result->final_error_rad < 0.2 * kDeg);
+  CHECK((rig.emu->joint_positions() - test_move().points.back().q).cwiseAbs().maxCoeff() <
+        0.2 * kDeg);
+}
+
+TEST_CASE("SimClock: without it the same streamer stall drifts the arm off the path") {
+  // The old behaviour (and the firmware-sim setup): the world runs on the wall clock x 3, so
+  // the arm keeps its last set-point for 1.5 s of simulated time; the tracking check stops it.
+  Rig rig = sim_rig(false);
+  const Run run = stream_with_stall(rig, Stall::kStreamer, 500);
+  // (On a loaded host the wall-clock stream may already fail before the stall: the same
+  // fragility, without the stall's figures.)
+  REQUIRE_FALSE(run.result);
+  CHECK(run.result.error().code == DriverErrorCode::kTrackingError);
+  CHECK(run.result.error().message.find("arm stopped") != std::string::npos);
+  if (run.stalled) CHECK(run.world_during_stall > 1.2);
+}
+
+TEST_CASE("SimClock: a 400 ms stall of the emulator thread freezes the world and the plan") {
+  Rig rig = sim_rig(true);
+  const Run run = stream_with_stall(rig, Stall::kEmulator, 400);
+  REQUIRE_MESSAGE(run.result, (run.result ? "" : run.result.error().message));
+  REQUIRE(run.stalled);
+  CHECK(run.stall_wall_s >= 0.35);          // the exchange waited for the stalled thread
+  CHECK(run.world_during_stall < 0.05);     // 1.2 s would have passed on the wall clock
+  CHECK(run.max_error_rad < 1.5 * kDeg);
+  CHECK(run.result->final_error_rad < 0.2 * kDeg);
+}
+
+TEST_CASE("SimClock: without it an emulator stall teleports the arm along its last command") {
+  Rig rig = sim_rig(false);
+  const Run run = stream_with_stall(rig, Stall::kEmulator, 400);
+  REQUIRE_FALSE(run.result);
+  CHECK(run.result.error().code == DriverErrorCode::kTrackingError);
+}
+
+TEST_CASE("SimClock: lockstep waits for a silent host, not for one waiting on a reply or unplugged") {
+  EmulatorOptions eo;
+  eo.protocol = Protocol::kRos21;
+  eo.with_gripper = false;
+  eo.simulation_clock = true;
+  FirmwareEmulator emu(eo);
+  SerialTransport t;
+  REQUIRE(t.open(emu.device_path(), {}));
+  REQUIRE(t.write("STA2.1.0Bmk3\n"));
+  REQUIRE(t.read_line(500ms));
+  // J2 at 20 deg/s (J2's actuator sign is +1), then the host says nothing for 400 ms.
+  const double q0 = emu.joint_positions()[1];
+  REQUIRE(t.write("MVA0B20C0D0E0F0\n"));
+  REQUIRE(t.read_line(500ms));
+  const double s0 = emu.sim_time();
+  std::this_thread::sleep_for(400ms);
+  const double silent = emu.sim_time() - s0;
+  CHECK(silent <= 0.03 + 1e-9);
+  CHECK(silent > 0.02);
+  // The world stands still while the host is silent: no further motion.
+  const double q_frozen = emu.joint_positions()[1];
+  std::this_thread::sleep_for(100ms);
+  CHECK(emu.joint_positions()[1] == q_frozen);
+  CHECK(q_frozen - q0 > 0.0);
+  CHECK(q_frozen - q0 < 0.05 * kDeg);  // 0.03 s of the 30 deg/s^2 ramp: 0.014 deg
+  // A host waiting for a delayed reply is not stalled: the arm runs on meanwhile (real board).
+  emu.inject(parse_fault("delay:300"));
+  const double s1 = emu.sim_time();
+  REQUIRE(t.write("JP\n"));
+  std::this_thread::sleep_for(250ms);
+  CHECK(emu.sim_time() - s1 > 0.08);  // well past the 0.03 s horizon (load slows the world)
+  const double q_waiting = emu.joint_positions()[1];
+  CHECK(q_waiting - q_frozen > 0.05 * kDeg);
+  auto jp = t.read_line(500ms);
+  REQUIRE(jp);
+  CHECK(jp->rfind("JP", 0) == 0);
+  // A USB unplug is not a stalled host either: the firmware runs on its last command.
+  emu.inject(parse_fault("disconnect"));
+  const double s2 = emu.sim_time();
+  REQUIRE(t.write("JP\n"));
+  std::this_thread::sleep_for(400ms);
+  CHECK(emu.sim_time() - s2 > 0.1);
+  CHECK(emu.joint_positions()[1] - q_waiting > 0.2 * kDeg);
+}
+
+TEST_CASE("SimClock: bad clock options are refused naming the field") {
+  EmulatorOptions eo;
+  eo.with_gripper = false;
+  eo.max_wake_step_s = 0.0;
+  CHECK_THROWS_WITH_AS(FirmwareEmulator{eo}, doctest::Contains("emulator.max_wake_step_s"),
+                       std::invalid_argument);
+  eo.max_wake_step_s = 0.002;
+  eo.lockstep_s = -1.0;
+  CHECK_THROWS_WITH_AS(FirmwareEmulator{eo}, doctest::Contains("emulator.lockstep_s"),
+                       std::invalid_argument);
+}
