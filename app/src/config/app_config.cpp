@@ -107,7 +107,7 @@ AppConfig AppConfig::load(const std::string& path) {
     s.get("path", c.engine.path);
     s.get("elo", c.engine.elo);
     s.get("movetime_ms", c.engine.movetime_ms);
-    double nodes = static_cast<double>(c.engine.nodes);
+    auto nodes = static_cast<double>(c.engine.nodes);
     s.get("nodes", nodes);
     c.engine.nodes = static_cast<long long>(nodes);
     s.get("options", c.engine.options);

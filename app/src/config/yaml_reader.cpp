@@ -4,8 +4,8 @@
 
 namespace chessarm::app::config {
 
-Section::Section(YAML::Node node, std::string path, std::string file)
-    : node_(std::move(node)), path_(std::move(path)), file_(std::move(file)) {
+Section::Section(const YAML::Node& node, std::string path, std::string file)
+    : node_(node), path_(std::move(path)), file_(std::move(file)) {
   if (node_ && !node_.IsNull() && !node_.IsMap()) {
     throw std::invalid_argument((path_.empty() ? std::string("top level") : path_) + " in " +
                                 file_ + ": must be a mapping of key: value");
@@ -14,7 +14,7 @@ Section::Section(YAML::Node node, std::string path, std::string file)
 
 YAML::Node Section::find(const std::string& key) {
   seen_.push_back(key);
-  if (!node_ || node_.IsNull()) return YAML::Node();
+  if (!node_ || node_.IsNull()) return {};
   return node_[key];
 }
 

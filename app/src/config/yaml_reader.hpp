@@ -16,7 +16,7 @@ namespace chessarm::app::config {
 class Section {
  public:
   /// `path` is the dotted name of this section ("engine"), `file` the file name for messages.
-  Section(YAML::Node node, std::string path, std::string file);
+  Section(const YAML::Node& node, std::string path, std::string file);
 
   /// Reads `key` into `out` when present (the default stays otherwise).
   void get(const std::string& key, double& out);
