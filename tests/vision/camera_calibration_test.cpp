@@ -280,3 +280,39 @@ TEST_CASE("Calibration: images without the ChArUco board are rejected with the r
                 "of the ChArUco 7x5 board found; edge.png: ", 0) == 0);
   CHECK(m.find("ChArUco corners (need at least 6))") != std::string::npos);
 }
+
+TEST_CASE("Calibration: ChArUco corners hidden under a pen line are dropped as outliers") {
+  // A 5 px line across every other view through the corner row y_T = 0.08 m: both markers beside
+  // each of those corners stay readable, so the corners are interpolated and refined onto the
+  // line's edge. Without the outlier pass this set gave fx 470.6 (+2.3 %), cx 8 px off, RMS 1.46 px.
+  const CameraModel cam = truth();
+  const auto pattern = *CalibrationPattern::parse(kCharuco);
+  const PlanarTarget target = charuco_target(pattern);
+  auto poses = charuco_views();
+  std::vector<CalibrationImage> images;
+  for (size_t k = 0; k < poses.size(); ++k) {
+    poses[k].covered = false;
+    cv::Mat im = render_charuco_view(target, cam, poses[k], k);
+    if (k % 2 == 0) {
+      const auto a = cam.project(poses[k].X_CT * Eigen::Vector3d(0.0, 0.08, 0.0));
+      const auto b = cam.project(poses[k].X_CT * Eigen::Vector3d(0.28, 0.08, 0.0));
+      cv::line(im, cv::Point(static_cast<int>(a->x()), static_cast<int>(a->y())),
+               cv::Point(static_cast<int>(b->x()), static_cast<int>(b->y())),
+               cv::Scalar(60, 80, 120), 5, cv::LINE_AA);
+    }
+    images.push_back({"view" + std::to_string(k), im});
+  }
+  const auto result = calibrate_camera(images, pattern);
+  REQUIRE_MESSAGE(result.has_value(), result.error().message);
+  int dropped = 0;
+  for (const CalibrationView& v : result->views) dropped += v.dropped;
+  const CameraModel& est = result->camera;
+  MESSAGE("pen line: dropped ", dropped, " corners; fx ", est.fx, " cx ", est.cx, " cy ", est.cy,
+          " rms ", result->rms_px);
+  CHECK(dropped >= 6);
+  CHECK(result->rms_px < 0.25);
+  CHECK(std::abs(est.fx - cam.fx) / cam.fx < 0.005);
+  CHECK(std::abs(est.fy - cam.fy) / cam.fy < 0.005);
+  CHECK(std::abs(est.cx - cam.cx) < 2.0);
+  CHECK(std::abs(est.cy - cam.cy) < 2.0);
+}

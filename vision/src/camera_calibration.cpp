@@ -371,11 +371,77 @@ Expected<CalibrationResult, CalibrationError> calibrate_camera(
   if (options.fix_k3) flags |= cv::CALIB_FIX_K3;
   cv::Mat K = cv::Mat::eye(3, 3, CV_64F), dist;
   std::vector<cv::Mat> rvecs, tvecs;
-  try {
-    result.rms_px = cv::calibrateCamera(object_points, image_points, size, K, dist, rvecs, tvecs,
-                                        flags);
-  } catch (const cv::Exception& e) {
-    return fail(CalibrationErrorCode::kSolverFailed, "cv::calibrateCamera failed: " + e.err);
+  // ChArUco: a corner whose two markers are readable but which is itself hidden (a pen or a
+  // finger across the board) is refined onto the occluder's edge. Such corners are dropped when
+  // their reprojection error exceeds max(1 px, 5 x the median over all corners), and the
+  // calibration is repeated (at most 3 passes); a view left with too few corners is rejected.
+  const int passes = board ? 3 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    try {
+      result.rms_px = cv::calibrateCamera(object_points, image_points, size, K, dist, rvecs, tvecs,
+                                          flags);
+    } catch (const cv::Exception& e) {
+      return fail(CalibrationErrorCode::kSolverFailed, "cv::calibrateCamera failed: " + e.err);
+    }
+    if (pass + 1 == passes || !std::isfinite(result.rms_px)) break;
+    std::vector<std::vector<double>> err(image_points.size());
+    std::vector<double> all;
+    for (size_t k = 0; k < image_points.size(); ++k) {
+      std::vector<cv::Point2f> proj;
+      cv::projectPoints(object_points[k], rvecs[k], tvecs[k], K, dist, proj);
+      for (size_t j = 0; j < proj.size(); ++j) {
+        err[k].push_back(cv::norm(proj[j] - image_points[k][j]));
+        all.push_back(err[k].back());
+      }
+    }
+    std::nth_element(all.begin(), all.begin() + static_cast<long>(all.size() / 2), all.end());
+    const double limit = std::max(1.0, 5.0 * all[all.size() / 2]);
+    bool dropped = false;
+    for (size_t k = image_points.size(); k-- > 0;) {
+      std::vector<cv::Point2f> im;
+      std::vector<cv::Point3f> ob;
+      for (size_t j = 0; j < err[k].size(); ++j) {
+        if (err[k][j] <= limit) {
+          im.push_back(image_points[k][j]);
+          ob.push_back(object_points[k][j]);
+        }
+      }
+      const int removed = static_cast<int>(image_points[k].size() - im.size());
+      if (removed == 0) continue;
+      dropped = true;
+      CalibrationView& view = result.views[used_index[k]];
+      view.dropped += removed;
+      const bool collinear = cv::aruco::testCharucoCornersCollinear(board, [&] {
+        std::vector<int> ids;  // the ids of the kept corners, from their object points
+        for (const cv::Point3f& o : ob) {
+          const auto it = std::find(board->chessboardCorners.begin(), board->chessboardCorners.end(), o);
+          ids.push_back(static_cast<int>(it - board->chessboardCorners.begin()));
+        }
+        return ids;
+      }());
+      if (static_cast<int>(im.size()) < options.min_charuco_corners || collinear) {
+        view.used = false;
+        view.points = 0;
+        view.reason = std::to_string(view.dropped) + " ChArUco corners off by more than " +
+                      std::to_string(limit).substr(0, 4) + " px (covered?), " +
+                      std::to_string(im.size()) + " left (need at least " +
+                      std::to_string(options.min_charuco_corners) + ", not on one line)";
+        image_points.erase(image_points.begin() + static_cast<long>(k));
+        object_points.erase(object_points.begin() + static_cast<long>(k));
+        used_index.erase(used_index.begin() + static_cast<long>(k));
+      } else {
+        view.points = static_cast<int>(im.size());
+        image_points[k] = std::move(im);
+        object_points[k] = std::move(ob);
+      }
+    }
+    if (static_cast<int>(image_points.size()) < options.min_views) {
+      return fail(CalibrationErrorCode::kTooFewViews,
+                  pattern_name + ": " + std::to_string(image_points.size()) +
+                      " usable images after dropping covered corners; need at least " +
+                      std::to_string(options.min_views));
+    }
+    if (!dropped) break;
   }
   if (!std::isfinite(result.rms_px) || !cv::checkRange(K) || !cv::checkRange(dist)) {
     return fail(CalibrationErrorCode::kSolverFailed, "cv::calibrateCamera returned non-finite values");

@@ -88,6 +88,7 @@ struct CalibrationView {
   std::string reason;      ///< why not used (e.g. "chessboard 9x6 not found")
   int points = 0;          ///< corners used (the whole grid for a chessboard)
   int markers = 0;         ///< ChArUco: markers detected
+  int dropped = 0;         ///< ChArUco: corners dropped as outliers (covered corners)
   double rms_px = 0.0;     ///< RMS reprojection error of this image [px] (used images only)
   Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();  ///< target pose in C (used only)
 };
@@ -100,7 +101,9 @@ struct CalibrationResult {
 };
 
 /// Finds the pattern in every image, rejects (and reports) images without it, and calibrates
-/// K and distortion (k1 k2 p1 p2 k3) over the rest.
+/// K and distortion (k1 k2 p1 p2 k3) over the rest. ChArUco: corners reprojecting worse than
+/// max(1 px, 5 x the median) are dropped and the calibration repeated (at most 3 passes), see
+/// CalibrationView::dropped. @throws std::invalid_argument if options.min_charuco_corners < 4.
 Expected<CalibrationResult, CalibrationError> calibrate_camera(
     const std::vector<CalibrationImage>& images, const CalibrationPattern& pattern,
     const CalibrationOptions& options = {});
