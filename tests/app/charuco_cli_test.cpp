@@ -85,6 +85,7 @@ TEST_CASE("calibrate camera CLI: a ChArUco set calibrates and vision locate uses
   CHECK(std::abs(j["cy"].get<double>() - cam.cy) < 2.0);
   CHECK(j["rms_px"].get<double>() < 0.25);
   CHECK(j["views"][0]["points"] == 24);
+  CHECK(j["views"][0]["dropped"] == 0);
   CHECK(j["views"][6]["points"].get<int>() < 24);  // partly out of view, still used
   const auto& last = j["views"].back();
   CHECK(last["image"] == "zz_blank.png");

@@ -140,7 +140,10 @@ int run_calibrate_camera(const Args& args) {
     nlohmann::json views = nlohmann::json::array();
     for (const auto& v : result->views) {
       nlohmann::json j{{"image", v.name}, {"used", v.used}};
-      if (pattern->kind == vision::PatternKind::kCharuco) j["markers"] = v.markers;
+      if (pattern->kind == vision::PatternKind::kCharuco) {
+        j["markers"] = v.markers;
+        j["dropped"] = v.dropped;  // corners dropped as outliers (covered)
+      }
       if (v.used) {
         j["rms_px"] = v.rms_px;
         j["points"] = v.points;
@@ -165,7 +168,9 @@ int run_calibrate_camera(const Args& args) {
   std::printf("\n  RMS reprojection error %.4f px\n", result->rms_px);
   for (const auto& v : result->views) {
     if (v.used) {
-      std::printf("  %-24s %.4f px  (%d corners)\n", v.name.c_str(), v.rms_px, v.points);
+      std::printf("  %-24s %.4f px  (%d corners", v.name.c_str(), v.rms_px, v.points);
+      if (v.dropped > 0) std::printf(", %d dropped as outliers", v.dropped);
+      std::printf(")\n");
     } else {
       std::printf("  %-24s rejected: %s\n", v.name.c_str(), v.reason.c_str());
     }
