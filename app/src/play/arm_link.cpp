@@ -37,10 +37,15 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
     eo.model = ar4;
     eo.time_scale = config.arm.speed;
     eo.with_gripper = true;
+    // The streamer runs on the simulated world's clock and the world waits for a stalled host
+    // (docs/arm_driver.md "Simulation clock"): a stall of this loaded host costs time, not
+    // accuracy. Real hardware keeps the wall clock.
+    eo.simulation_clock = true;
     link->emulator_ = std::make_unique<drv::FirmwareEmulator>(eo);
     device = link->emulator_->device_path();
     gripper_device = link->emulator_->gripper_device_path();
     co.time_scale = config.arm.speed;
+    co.clock = link->sim_clock();
     link->description_ = std::string("simulated AR4 ") + drv::to_string(ar4) + " (" +
                          drv::to_string(protocol) + " firmware emulator on " + device + ")";
   } else {
@@ -156,6 +161,7 @@ Status<DriverError> ArmLink::recover(const DriverError& error, std::ostream& log
         arm::driver::ConnectOptions co;
         co.model = emulator_->options().model;
         co.time_scale = speed_;
+        co.clock = sim_clock();
         co.limits = limits_;
         last = driver_->connect(emulator_->device_path(), co);
       } else {

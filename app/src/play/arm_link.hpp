@@ -6,6 +6,7 @@
 /// planner; the driver checks the limits once more before its first byte.
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -53,6 +54,11 @@ class ArmLink {
  private:
   ArmLink() = default;
   void sync_world(sim::GripperOutcome* outcome);
+  /// The simulated world's clock for the streamer (the emulator outlives the driver).
+  std::function<double()> sim_clock() {
+    auto* emu = emulator_.get();
+    return [emu] { return emu->sim_time(); };
+  }
 
   std::unique_ptr<arm::driver::FirmwareEmulator> emulator_;
   std::unique_ptr<arm::driver::ArmDriver> driver_;
