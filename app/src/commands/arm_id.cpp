@@ -65,7 +65,9 @@ std::vector<double> numbers(const std::vector<std::string>& words, std::size_t c
       used = 0;
     }
     if (used != w.size() || !std::isfinite(x)) {
-      throw cli::UsageError("--" + name + " value '" + w + "' is not a number");
+      std::string message = "--";
+      message.append(name).append(" value '").append(w).append("' is not a number");
+      throw cli::UsageError(message);
     }
     out.push_back(x);
   }
