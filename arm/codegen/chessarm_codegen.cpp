@@ -71,7 +71,12 @@ int main(int argc, char** argv) {
     else if (a == "--namespace") ns = value();
     else if (a == "--out-cpp") out_cpp = value();
     else if (a == "--out-hpp") out_hpp = value();
-    else if (a == "--header-note") header_notes.push_back(value());
+    else if (a == "--header-note") {
+      header_notes.push_back(value());
+      if (header_notes.back().find_first_of("\r\n") != std::string::npos) {
+        usage_error("--header-note must be one line (it becomes a /// comment line)");
+      }
+    }
     else if (a == "--gravity") gravity = value();
     else if (a == "--stats") stats = true;
     else if (a == "--libm-trig") libm_trig = true;

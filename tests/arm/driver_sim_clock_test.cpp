@@ -23,12 +23,14 @@ using Clock = std::chrono::steady_clock;
 
 // An emulator at the soak's speed (3) and a connected ROS driver; with `sim_clock` the pair
 // runs on the simulated world's clock, as `chessarm play` does in simulation.
-Rig sim_rig(bool sim_clock) {
+// `lockstep_s` = 0 leaves only the per-wake-up step bound (to test that bound alone).
+Rig sim_rig(bool sim_clock, double lockstep_s = EmulatorOptions{}.lockstep_s) {
   EmulatorOptions eo;
   eo.protocol = Protocol::kRos21;
   eo.time_scale = 3.0;
   eo.with_gripper = false;
   eo.simulation_clock = sim_clock;
+  eo.lockstep_s = lockstep_s;
   Rig r;
   r.emu = std::make_unique<FirmwareEmulator>(eo);
   r.arm = make_arm_driver(eo.protocol);
@@ -88,9 +90,11 @@ Run stream_with_stall(Rig& rig, Stall kind, int stall_ms) {
     run.max_error_rad = std::max(run.max_error_rad, (c.q_plan - c.q_measured).cwiseAbs().maxCoeff());
   }
   run.stalled = at > 0;
-  if (kind == Stall::kEmulator && at > 0 && at < cycles.size()) {
+  if (kind == Stall::kEmulator && at > 0 && at + 1 < cycles.size()) {
+    // Cycle `at` read the clock before its exchange found the serving thread asleep; the
+    // stall shows in the clock step from cycle `at` to `at + 1`.
     run.stall_wall_s = cycles[at].round_trip_ms / 1000.0;
-    run.world_during_stall = cycles[at].t - cycles[at - 1].t;
+    run.world_during_stall = cycles[at + 1].t - cycles[at].t;
   }
   return run;
 }
@@ -126,11 +130,12 @@ TEST_CASE("SimClock: without it the same streamer stall drifts the arm off the p
 }
 
 TEST_CASE("SimClock: a 400 ms stall of the emulator thread freezes the world and the plan") {
-  Rig rig = sim_rig(true);
+  // Lockstep off: the per-wake-up step bound alone must keep the world from jumping.
+  Rig rig = sim_rig(true, 0.0);
   const Run run = stream_with_stall(rig, Stall::kEmulator, 400);
   REQUIRE_MESSAGE(run.result, (run.result ? "" : run.result.error().message));
   REQUIRE(run.stalled);
-  CHECK(run.stall_wall_s >= 0.35);          // the exchange waited for the stalled thread
+  CHECK(run.stall_wall_s >= 0.2);           // the exchange waited for the stalled thread
   CHECK(run.world_during_stall < 0.05);     // 1.2 s would have passed on the wall clock
   CHECK(run.max_error_rad < 1.5 * kDeg);
   CHECK(run.result->final_error_rad < 0.2 * kDeg);

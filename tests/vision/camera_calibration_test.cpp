@@ -74,6 +74,8 @@ TEST_CASE("CalibrationPattern: parses chessboard:COLSxROWS:SQUARE and names what
         "pattern 'chessboard:7x7:0.02': a square pattern is rotationally ambiguous; use different "
         "COLS and ROWS" + hint);
   CHECK(CalibrationPattern::parse("chessboard:2x6:0.02").error().code == CalibrationErrorCode::kBadPattern);
+  CHECK(msg("chessboard:9x2147483647:0.02") ==
+        "pattern 'chessboard:9x2147483647:0.02': at most 200 inner corners a side" + hint);
 }
 
 TEST_CASE("Calibration: recovers the intrinsics of the rendering camera and rejects blank images") {
@@ -186,6 +188,9 @@ TEST_CASE("CalibrationPattern: parses charuco:SXxSY:SQUARE:MARKER[:DICT] and nam
         "pattern 'charuco:12x10:0.02:0.015:DICT_4X4_50': a 12x10 board needs 60 markers but "
         "DICT_4X4_50 has 50" + hint);
   CHECK(msg("charuco:2x5:0.04:0.03") == "pattern 'charuco:2x5:0.04:0.03': needs at least 3x3 squares" + hint);
+  // 65536 x 65536 / 2 overflows an int to 0 markers: bounded before the count.
+  CHECK(msg("charuco:65536x65536:0.04:0.03") ==
+        "pattern 'charuco:65536x65536:0.04:0.03': at most 200 squares a side" + hint);
   CHECK(msg("charuco:7x5:abc:0.03") == "pattern 'charuco:7x5:abc:0.03': square size 'abc' is not a number" + hint);
   CHECK(msg("charuco:7x5:0.04:0.03:DICT_5X5_100:x") ==
         "pattern 'charuco:7x5:0.04:0.03:DICT_5X5_100:x': too many fields" + hint);

@@ -169,12 +169,12 @@ TEST_CASE("Inference: a from-square hidden behind the moved piece does not block
     CHECK(r.error().message.find("d8d7") != std::string::npos);
     CHECK(r.error().message.find("b8d7") != std::string::npos);
   }
-  SUBCASE("from and to hidden: no visible evidence, refused") {
+  SUBCASE("a hidden destination is refused: the piece must be seen where it went") {
     hide(a, "d7");
     auto r = infer_move(p, obs(p), a);
     REQUIRE_FALSE(r);
     CHECK(r.error().code == InferenceErrorCode::kUnreadable);
-    CHECK(r.error().message.find("only hidden squares (d7, d8") != std::string::npos);
+    CHECK(r.error().message.find("square d7") != std::string::npos);
   }
   SUBCASE("mostly hidden and unsure is hidden; mostly hidden but confident is evidence") {
     auto& d8 = a[*board::Square::parse("d8")];

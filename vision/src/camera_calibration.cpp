@@ -74,6 +74,9 @@ cv::Ptr<cv::aruco::CharucoBoard> make_board(const CalibrationPattern& p) {
 
 using ParseResult = Expected<CalibrationPattern, CalibrationError>;
 
+// Larger than any printable target; keeps cols * rows (and the marker count) far from overflow.
+constexpr int kMaxPatternSide = 200;
+
 bool parse_int(std::string_view s, int* out) {
   auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
   return ec == std::errc() && ptr == s.data() + s.size() && !s.empty();
@@ -115,6 +118,9 @@ ParseResult parse_charuco(std::string_view text, std::string_view rest) {
     return bad("size '" + std::string(f[0]) + "' is not SQUARESXxSQUARESY with integers");
   }
   if (p.cols < 3 || p.rows < 3) return bad("needs at least 3x3 squares");
+  if (p.cols > kMaxPatternSide || p.rows > kMaxPatternSide) {
+    return bad("at most " + std::to_string(kMaxPatternSide) + " squares a side");
+  }
   if (!parse_metres(f[1], &p.square_m)) return bad("square size '" + std::string(f[1]) + "' is not a number");
   if (!parse_metres(f[2], &p.marker_m)) return bad("marker size '" + std::string(f[2]) + "' is not a number");
   if (!(std::isfinite(p.square_m) && p.square_m > 0.0 && p.square_m < 1.0)) {
@@ -165,6 +171,9 @@ Expected<CalibrationPattern, CalibrationError> CalibrationPattern::parse(std::st
     return bad("size '" + std::string(dims) + "' is not COLSxROWS with integers");
   }
   if (p.cols < 3 || p.rows < 3) return bad("needs at least 3x3 inner corners");
+  if (p.cols > kMaxPatternSide || p.rows > kMaxPatternSide) {
+    return bad("at most " + std::to_string(kMaxPatternSide) + " inner corners a side");
+  }
   if (p.cols == p.rows) {
     return bad("a square pattern is rotationally ambiguous; use different COLS and ROWS");
   }

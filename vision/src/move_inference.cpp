@@ -37,7 +37,8 @@ std::vector<Square> touched(const Position& p, const Move& m) {
   return out;
 }
 
-// A square the move touches that the after frame did not see: no sample point visible, or
+// A square the move empties (from, the en passant victim, the castling rook's origin) that
+// the after frame did not see: no sample point visible, or
 // less than kMostlyHidden of them and no confident reading (hidden behind a nearer tall
 // piece, typically the moved piece itself: d8 behind a king that went to d7; the squares
 // reader scales confidence by visibility below that fraction). It is evidence for no
@@ -57,7 +58,6 @@ struct Cost {
   double cost = 0;
   double weakest_confidence = 1.0;  ///< over the visible touched squares
   Square weakest_square{0};
-  std::vector<Square> hidden;       ///< touched squares not seen in the after frame
 };
 
 Cost move_cost(const Position& p, const Move& m, const SquareObservations& before,
@@ -72,9 +72,10 @@ Cost move_cost(const Position& p, const Move& m, const SquareObservations& befor
     const auto& a = after[s];
     const bool is_touched = std::find(t.begin(), t.end(), s) != t.end();
     if (is_touched) {
-      if (unseen(a, options)) {
+      // Only a square the move empties may go unseen: a square it fills must show the piece
+      // (a hidden destination would otherwise win by eliminating the visible ones).
+      if (state_of(next, s) == SquareState::kEmpty && unseen(a, options)) {
         cost += kHiddenTouchedCost;
-        c.hidden.push_back(s);
         continue;
       }
       if (a.state != state_of(next, s)) {
@@ -192,13 +193,6 @@ Expected<InferredMove, InferenceError> infer_move(const Position& position,
     }
     return fail(InferenceErrorCode::kAmbiguous,
                 "ambiguous: " + list + " fit about equally (changed: " + changed_text + ")");
-  }
-  if (best.hidden.size() == touched(position, best.move).size()) {
-    std::string squares;
-    for (const Square h : best.hidden) squares += (squares.empty() ? "" : ", ") + h.to_string();
-    return fail(InferenceErrorCode::kUnreadable,
-                "best fit " + describe(position, best.move) + " touches only hidden squares (" +
-                    squares + ": behind nearer pieces from this camera); clear the view");
   }
   if (best.weakest_confidence < options.min_touched_confidence) {
     return fail(InferenceErrorCode::kUnreadable,

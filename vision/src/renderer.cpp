@@ -42,6 +42,7 @@ const cv::Vec3f kPaperGrey(0.45f, 0.47f, 0.48f);
 // (0.7) gives 255.
 constexpr float kExposure = 1.0f / 1.15f;
 constexpr double kTexel = 0.0005;     // board texture resolution [m]
+constexpr int kMaxTexels = 2900;       // 255 x 2901^2 > 2^31 would overflow the summed-area table
 constexpr double kShadowRes = 0.002;  // shadow map resolution [m]
 constexpr double kShadowMargin = 0.35;
 
@@ -264,6 +265,11 @@ struct RenderCache {
     }
     const double L = g.outer_size_m();
     const int n = static_cast<int>(std::ceil(L / kTexel));
+    if (n > kMaxTexels) {  // the CV_32S summed-area table holds 255 n^2 < 2^31
+      throw std::invalid_argument("board outer size " + std::to_string(L) +
+                                  " m: the renderer draws boards up to " +
+                                  std::to_string(kMaxTexels * kTexel) + " m");
+    }
     cv::Mat tex(n, n, CV_8UC3);
     cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
       for (int j = r.start; j < r.end; ++j) {

@@ -36,6 +36,15 @@ int print_pattern(const vision::CalibrationPattern& pattern, const std::string& 
     throw cli::UsageError("--dpi " + std::to_string(dpi) + ": a " + std::to_string(pattern.square_m) +
                           " m square would be " + std::to_string(px) + " px (need >= 10)");
   }
+  // A1 paper at 1200 dpi is ~28,000 x 40,000 px; refuse anything larger than 20,000 px a side
+  // before OpenCV allocates it (a 0.9 m square at 1200 dpi would ask for gigapixels).
+  constexpr long long kMaxSidePx = 20000;
+  const long long side = static_cast<long long>(px) * (std::max(pattern.cols, pattern.rows) + 2);
+  if (side > kMaxSidePx) {
+    throw cli::UsageError("--print-pattern: the board would be " + std::to_string(side) +
+                          " px a side at " + std::to_string(dpi) + " dpi (at most " +
+                          std::to_string(kMaxSidePx) + "); lower --dpi or the square size");
+  }
   cv::Mat board = vision::charuco_board_image(pattern, px);
   cv::copyMakeBorder(board, board, px, px, px, px, cv::BORDER_CONSTANT, cv::Scalar(255));
   bool ok = false;
@@ -91,12 +100,12 @@ int run_calibrate_camera(const Args& args) {
   if (!p.has("images")) throw cli::UsageError("--images DIR is required");
   vision::CalibrationOptions opt;
   const long long min_views = *p.get_int("min-views");
-  if (min_views < 1) throw cli::UsageError("--min-views must be >= 1");
+  if (min_views < 1 || min_views > 100000) throw cli::UsageError("--min-views must be in 1..100000");
   opt.min_views = static_cast<int>(min_views);
   const long long min_corners = *p.get_int("min-corners");
-  if (min_corners < 4) {
+  if (min_corners < 4 || min_corners > 100000) {
     throw cli::UsageError("--min-corners " + std::to_string(min_corners) +
-                          ": must be >= 4 (a view's homography needs 4 points)");
+                          ": must be in 4..100000 (a view's homography needs 4 points)");
   }
   opt.min_charuco_corners = static_cast<int>(min_corners);
   const std::filesystem::path dir = *p.get("images");

@@ -339,6 +339,7 @@ Expected<StreamReport, DriverError> Ros21Driver::stream(const JointTrajectory& t
   double rtt_sum = 0.0;
   bool settling = false;
   double settle_start = 0.0;
+  double t_prev_seen = 0.0;
   auto fail_stop = [&](const DriverError& e) -> Expected<StreamReport, DriverError> {
     if (e.code == Code::kDisconnected) return Unexpected<DriverError>(e);
     auto s = stop();
@@ -351,6 +352,14 @@ Expected<StreamReport, DriverError> Ros21Driver::stream(const JointTrajectory& t
     // After a late wake-up the next cycle is one period later, not a burst of catch-up cycles.
     next_wake = std::max(next_wake, t_send - period) + period;
     const double t = traj_time(t_send);
+    // A world clock that is not finite, runs backwards or jumps by more than a few periods
+    // would index the trajectory where the arm is not: stop instead of streaming from there.
+    if (world && (!std::isfinite(t) || t < t_prev_seen || t - t_prev_seen > 10 * dt)) {
+      return fail_stop({Code::kBadArgument,
+                        "streaming: the simulation clock went from " + std::to_string(t_prev_seen) +
+                            " s to " + std::to_string(t) + " s of trajectory time in one cycle"});
+    }
+    t_prev_seen = t;
     std::string command;
     TrajectoryPoint p;
     if (!settling && t >= T) {

@@ -11,10 +11,11 @@
 ///     the reading when it disagrees, and (1 - confidence) x 0.5 when it agrees but is unsure;
 ///   - any other square must read the same in both frames; cost = the smaller confidence of
 ///     the two readings when they differ;
-///   - a touched square hidden in the after frame (no sample point visible, or under 30 % of
-///     them and read below min_touched_confidence; e.g. d8 behind the king that moved to d7)
-///     is no evidence: a fixed 0.25 for every move touching it; a move
-///     whose touched squares are all hidden is refused (kUnreadable).
+///   - a square the move empties (from, the en passant victim, the castling rook's origin)
+///     hidden in the after frame (no sample point visible, or under 30 % of them and read
+///     below min_touched_confidence; e.g. d8 behind the king that moved to d7) is no
+///     evidence: a fixed 0.25 for every move emptying it; a square the move fills must be
+///     seen (a hidden destination is refused as kUnreadable).
 /// Promotions to different pieces look the same to a colour classifier; they are one candidate
 /// and the piece comes from the caller (asked from the person), never guessed.
 
