@@ -118,7 +118,7 @@ TEST_CASE("calibrate camera CLI: ChArUco pattern errors and --print-pattern misu
                     "--print-pattern needs a charuco:... --pattern (got chessboard 9x6)");
   CHECK_THROWS_WITH(run(run_calibrate, {"camera", "--images", "/nonexistent", "--pattern",
                                         chessarm::test::kCharuco, "--min-corners", "3"}),
-                    "--min-corners 3: must be >= 4 (a view's homography needs 4 points)");
+                    "--min-corners 3: must be in 4..100000 (a view's homography needs 4 points)");
   CHECK_THROWS_WITH(run(run_render, {"--target", chessarm::test::kCharuco, "--out-dir", "/tmp/x"}),
                     "--target charuco:7x5:0.04:0.03: only chessboard targets are rendered as a set "
                     "(print a ChArUco board with `calibrate camera --pattern charuco:... "

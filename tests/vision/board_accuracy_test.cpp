@@ -17,19 +17,6 @@ using namespace chessarm::vision;
 
 namespace {
 
-// The shipped sim camera (assets/cameras/sim_1280x720.yaml): 1280x720, f = 920 px, principal
-// point off centre, mild barrel distortion.
-CameraModel shipped_sim_camera() {
-  CameraModel c;
-  c.width_px = 1280;
-  c.height_px = 720;
-  c.fx = c.fy = 920.0;
-  c.cx = 636.2;
-  c.cy = 362.8;
-  c.distortion = {-0.08, 0.12, 0.0005, -0.0003, -0.05};
-  return c;
-}
-
 // The play loop's default sim camera (app SimSettings): 0.80 m above the board, 0.08 m toward
 // rank 1 from its centre, aimed at the centre; image rows run along x_B.
 Eigen::Isometry3d play_camera_pose(const board::BoardGeometry& g, double dx_m = 0.0) {
@@ -110,7 +97,7 @@ TEST_CASE("BoardPose: a board square to the pixel grid is located within 0.05 de
   // (the same for every noise seed: the error was in the render, not the noise) and a corner
   // RMS of 0.28 px; since, 0.035 deg and 0.13 px.
   const board::BoardGeometry g;
-  const CameraModel cam = shipped_sim_camera();
+  const CameraModel cam = testing::shipped_sim_camera();
   const Eigen::Isometry3d X_CB = play_camera_pose(g);
   const auto scene = SceneDescription::from_position(board::Position::start(), g);
   double sum_deg = 0, sum_rms = 0;
@@ -140,7 +127,7 @@ TEST_CASE("Render: a quarter-pixel camera shift moves each tag's image by a quar
   // 0.005 px RMS from the true motion. One point sample per pixel snaps the data cells' edges,
   // which run along the pixel columns here, to the grid: 0.10 px RMS.
   const board::BoardGeometry g;
-  const CameraModel cam = shipped_sim_camera();
+  const CameraModel cam = testing::shipped_sim_camera();
   const Eigen::Isometry3d X0 = play_camera_pose(g);
   const double h = 0.5 * g.outer_size_m();
   const double depth_m = (X0 * Eigen::Vector3d(h, h, 0)).z();

@@ -7,6 +7,7 @@
 #include "chessarm/vision/camera_calibration.hpp"
 #include "chessarm/vision/renderer.hpp"
 #include "charuco_views.hpp"
+#include "pose_fixture.hpp"
 
 using namespace chessarm::vision;
 using namespace chessarm::test;
@@ -15,17 +16,7 @@ namespace {
 
 // The shipped sim camera at half resolution (fast to render and search), so the ground truth is
 // exactly known.
-CameraModel truth() {
-  CameraModel c;
-  c.width_px = 1280;
-  c.height_px = 720;
-  c.fx = 920;
-  c.fy = 920;
-  c.cx = 636.2;
-  c.cy = 362.8;
-  c.distortion = {-0.08, 0.12, 0.0005, -0.0003, -0.05};
-  return c.scaled(0.5);
-}
+CameraModel truth() { return chessarm::vision::testing::shipped_sim_camera().scaled(0.5); }
 
 // Target poses X_CT: the board tilted by up to ~35 degrees about both axes, 0.35-0.5 m away,
 // moved around the image so the corners also cover the periphery (where distortion shows).

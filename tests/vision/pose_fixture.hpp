@@ -3,6 +3,7 @@
 // the board, and rendering a position through the real renderer.
 
 #include <Eigen/Geometry>
+#include <string>
 #include <opencv2/core.hpp>
 
 #include "chessarm/board/geometry.hpp"
@@ -12,6 +13,13 @@
 #include "chessarm/vision/scene.hpp"
 
 namespace chessarm::vision::testing {
+
+/// The shipped default sim camera, read from assets/cameras/sim_1280x720.yaml (1280x720,
+/// f = 920 px, principal point off centre, mild barrel distortion).
+inline CameraModel shipped_sim_camera() {
+  return CameraModel::load(std::string(CHESSARM_SOURCE_DIR) + "/assets/cameras/sim_1280x720.yaml")
+      .value();
+}
 
 /// 1280x720, ~70 deg horizontal field of view, mild barrel distortion.
 inline CameraModel sim_camera(bool distortion = true) {
