@@ -267,18 +267,25 @@ class Sampler {
     masks_.push_back({hull, cv::boundingRect(hull), depth(i)});
   }
 
+  static constexpr double kAxisStep = 0.004;  // [m] between the axis points below
+
+  /// Points of square i's vertical axis from half the mask height to 1.15 x the tallest piece,
+  /// kAxisStep apart (in B), and their pixels.
+  std::vector<cv::Point2d> axis_pixels(int i, std::vector<cv::Point3d>* axis) const {
+    const auto c = g_.p_BS(Square(i));
+    for (double z = sg_.mask_height * 0.5; z <= sg_.max_height * 1.15; z += kAxisStep) {
+      axis->emplace_back(c.x, c.y, z);
+    }
+    return project_B(*axis, X_CB_, camera_);
+  }
+
   /// Height of the piece on square i [m]: the highest point of its axis that still shows the
   /// piece's colour. Every axis point below the top of a solid of revolution lies inside it,
   /// so it projects onto the piece itself unless a nearer piece hides it.
   template <class IsPiece>
   double piece_height(int i, const Gain& gain, IsPiece is_piece) const {
-    const auto c = g_.p_BS(Square(i));
-    const double step = 0.004;
     std::vector<cv::Point3d> axis;
-    for (double z = sg_.mask_height * 0.5; z <= sg_.max_height * 1.15; z += step) {
-      axis.emplace_back(c.x, c.y, z);
-    }
-    const auto px = project_B(axis, X_CB_, camera_);
+    const auto px = axis_pixels(i, &axis);
     double top = sg_.mask_height;
     int misses = 0;
     for (size_t k = 0; k < px.size(); ++k) {
@@ -290,7 +297,7 @@ class Sampler {
         break;
       }
     }
-    return top + step;
+    return top + kAxisStep;
   }
 
   /// For a square whose base is hidden behind a nearer piece: the highest axis point above the
@@ -298,13 +305,8 @@ class Sampler {
   /// nullopt when one of the two lowest visible axis points shows no piece.
   template <class IsPiece>
   std::optional<double> hidden_piece_height(int i, const Gain& gain, IsPiece is_piece) const {
-    const auto c = g_.p_BS(Square(i));
-    const double step = 0.004;
     std::vector<cv::Point3d> axis;
-    for (double z = sg_.mask_height * 0.5; z <= sg_.max_height * 1.15; z += step) {
-      axis.emplace_back(c.x, c.y, z);
-    }
-    const auto px = project_B(axis, X_CB_, camera_);
+    const auto px = axis_pixels(i, &axis);
     std::optional<double> top;
     int misses = 0, seen = 0;
     for (size_t k = 0; k < px.size(); ++k) {
@@ -312,7 +314,7 @@ class Sampler {
       if (hidden(px[k], depth(i))) continue;
       ++seen;
       if (is_piece(bilinear(img_, px[k].x, px[k].y) / gain.at(px[k].x, px[k].y))) {
-        top = axis[k].z + step;
+        top = axis[k].z + kAxisStep;
         misses = 0;
       } else if (seen <= 2 || ++misses >= 3) {
         // A piece standing here is continuous along its axis: the first visible points just
