@@ -18,6 +18,7 @@ add_library(chessarm_app STATIC
   src/commands/perft.cpp
   src/commands/pgn.cpp
   src/commands/vision.cpp
+  src/commands/vision_accuracy.cpp
   src/commands/replay.cpp
   src/commands/engine.cpp
   src/commands/plan.cpp

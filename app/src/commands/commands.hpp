@@ -28,6 +28,8 @@ int run_pgn(const Args& args);
 int run_engine(const Args& args);
 int run_plan(const Args& args);
 int run_vision(const Args& args);
+// vision verbs: accuracy (app/src/commands/vision_accuracy.cpp), dispatched by run_vision
+int run_vision_accuracy(const Args& args);
 int run_replay(const Args& args);
 int run_render(const Args& args);
 int run_calibrate(const Args& args);

@@ -325,10 +325,11 @@ int run_move(const Args& args) {
 
 int run_vision(const Args& args) {
   static const char* kUsage =
-      "usage: chessarm vision locate|squares|move ... (each takes --help)\n"
+      "usage: chessarm vision locate|squares|move|accuracy ... (each takes --help)\n"
       "  locate IMAGE [--camera CAM.yaml] [--overlay out.png] [--json]\n"
       "  squares IMAGE [--corners x1,y1,...,x4,y4 | tag options] [--json]\n"
-      "  move BEFORE AFTER --fen FEN [--promotion q|r|b|n] [--json]\n";
+      "  move BEFORE AFTER --fen FEN [--promotion q|r|b|n] [--json]\n"
+      "  accuracy [--seeds 7,11,2027] [--games 10,10,20] [--plies 20] [--json]\n";
   if (args.empty() || args[0] == "--help" || args[0] == "-h") {
     std::fputs(kUsage, args.empty() ? stderr : stdout);
     return args.empty() ? 2 : 0;
@@ -337,7 +338,8 @@ int run_vision(const Args& args) {
   if (args[0] == "locate") return run_locate(rest);
   if (args[0] == "squares") return run_squares(rest);
   if (args[0] == "move") return run_move(rest);
-  std::fprintf(stderr, "error: vision: unknown action '%s' (locate, squares or move)\n",
+  if (args[0] == "accuracy") return run_vision_accuracy(rest);
+  std::fprintf(stderr, "error: vision: unknown action '%s' (locate, squares, move or accuracy)\n",
                args[0].c_str());
   return 2;
 }
