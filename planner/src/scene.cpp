@@ -15,6 +15,7 @@
 #include <numbers>
 #include <set>
 #include <stdexcept>
+#include <utility>
 
 #include "chessarm/arm/kinematics.hpp"
 
@@ -72,12 +73,8 @@ Bound local_bound(const Shape& s) {
       b.r = half.norm();
       break;
     }
-    case Shape::Kind::kCapsule:
-      b.p0.z() = -0.5 * s.dims.y();
-      b.p1.z() = 0.5 * s.dims.y();
-      b.r = s.dims.x();
-      break;
-    case Shape::Kind::kCylinder:
+    case Shape::Kind::kCapsule:   // a capsule and a cylinder share their bound: the axis
+    case Shape::Kind::kCylinder:  // segment along z and the radius
       b.p0.z() = -0.5 * s.dims.y();
       b.p1.z() = 0.5 * s.dims.y();
       b.r = s.dims.x();
@@ -298,7 +295,7 @@ struct CollisionScene::Impl {
   std::vector<Eigen::Isometry3d> X_RL;
   Eigen::Isometry3d X_RG = Eigen::Isometry3d::Identity();
 
-  explicit Impl(const arm::RobotModel& m) : model(m) {}
+  explicit Impl(arm::RobotModel m) : model(std::move(m)) {}
 
   Body make_body(RobotBody spec) {
     Body b;

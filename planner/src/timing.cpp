@@ -90,7 +90,7 @@ std::vector<Eigen::VectorXd> blend_corners(const std::vector<Eigen::VectorXd>& p
     const int k = std::max(4, static_cast<int>(std::ceil(angle / 0.05)));
     for (int m = 0; m <= k; ++m) {
       const double u = static_cast<double>(m) / k;
-      out.push_back((1 - u) * (1 - u) * b0 + 2 * u * (1 - u) * p + u * u * b2);
+      out.emplace_back((1 - u) * (1 - u) * b0 + 2 * u * (1 - u) * p + u * u * b2);
     }
   }
   out.push_back(path.back());
@@ -139,7 +139,7 @@ std::vector<Eigen::VectorXd> blend_junctions(const std::vector<Eigen::VectorXd>&
     const int m = std::max(4, static_cast<int>(std::ceil(angle / 0.05)));
     for (int i = 0; i <= m; ++i) {
       const double u = static_cast<double>(i) / m;
-      out.push_back((1 - u) * (1 - u) * a + 2 * u * (1 - u) * c + u * u * b);
+      out.emplace_back((1 - u) * (1 - u) * a + 2 * u * (1 - u) * c + u * u * b);
     }
     next = seg_b + 1;
     prev_end = s + r;
