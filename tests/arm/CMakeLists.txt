@@ -22,3 +22,5 @@ chessarm_add_test(arm
   DEPS chessarm::arm chessarm::arm_generated chessarm_arm_codegen orocos-kdl urdfdom::urdfdom_model
 )
 target_include_directories(test_arm PRIVATE ${PROJECT_BINARY_DIR}/generated)
+# The emulator's test hooks (arm/src/driver/emulator_test_access.hpp, not installed).
+target_include_directories(test_arm PRIVATE ${PROJECT_SOURCE_DIR}/arm/src)

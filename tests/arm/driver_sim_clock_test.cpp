@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <thread>
 #include <vector>
 
 #include "chessarm/arm/driver/serial_transport.hpp"
+#include "driver/emulator_test_access.hpp"
 #include "driver_test_util.hpp"
 
 using namespace chessarm;
@@ -36,10 +38,7 @@ Rig sim_rig(bool sim_clock, double lockstep_s = EmulatorOptions{}.lockstep_s) {
   r.arm = make_arm_driver(eo.protocol);
   ConnectOptions co;
   co.time_scale = eo.time_scale;
-  if (sim_clock) {
-    FirmwareEmulator* emu = r.emu.get();
-    co.clock = [emu] { return emu->sim_time(); };
-  }
+  if (sim_clock) co.simulation_clock = r.emu->simulation_clock();
   auto s = r.arm->connect(r.emu->device_path(), co);
   REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
   return r;
@@ -82,8 +81,9 @@ Run stream_with_stall(Rig& rig, Stall kind, int stall_ms) {
       run.stall_wall_s = std::chrono::duration<double>(Clock::now() - w0).count();
       run.world_during_stall = rig.emu->sim_time() - sim0;
     } else {
-      rig.emu->stall_serving_thread(stall_ms);  // the simulator's thread stalls at its next
-    }                                           // wake-up: the next exchange waits for it
+      // The simulator's thread stalls at its next wake-up: the next exchange waits for it.
+      EmulatorTestAccess::stall_serving_thread(*rig.emu, stall_ms);
+    }
   };
   run.result = rig.arm->stream(test_move(), ar4_joint_limits(Ar4Model::kMk3), so);
   for (const auto& c : cycles) {
@@ -203,4 +203,174 @@ TEST_CASE("SimClock: bad clock options are refused naming the field") {
   eo.lockstep_s = -1.0;
   CHECK_THROWS_WITH_AS(FirmwareEmulator{eo}, doctest::Contains("emulator.lockstep_s"),
                        std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reply timeouts on the simulation clock (docs/arm_driver.md "Simulation clock"): a serving
+// thread the host OS did not schedule freezes the world, so it cannot fake a timeout; a peer
+// that really does not answer still times out, on the world's clock or by the backstop.
+
+namespace {
+
+double wall_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+TEST_CASE("SimClock: a 600 ms stall of the emulator thread is no reply timeout (arm at rest)") {
+  Rig rig = sim_rig(true);  // default reply timeout: 200 ms
+  REQUIRE(rig.arm->read_state());
+  EmulatorTestAccess::stall_serving_thread(*rig.emu, 600);
+  std::this_thread::sleep_for(30ms);  // the thread wakes (<= 20 ms) and stalls
+  const auto t0 = Clock::now();
+  auto st = rig.arm->read_state();
+  const double waited = wall_since(t0);
+  REQUIRE_MESSAGE(st, (st ? "" : st.error().message));
+  CHECK(waited > 0.3);  // the reply really came late, far beyond the 200 ms
+  CHECK(st->q.size() == 6);
+}
+
+TEST_CASE("SimClock: a 500 ms emulator stall during a stream with the 200 ms timeout") {
+  Rig rig = sim_rig(true);
+  std::vector<StreamCycle> cycles;
+  bool stalled = false;
+  StreamOptions so;  // default reply timeout (200 ms) and tracking tolerance (3 deg)
+  so.on_cycle = [&](const StreamCycle& c) {
+    cycles.push_back(c);
+    if (stalled || c.t < 0.5) return;
+    stalled = true;
+    EmulatorTestAccess::stall_serving_thread(*rig.emu, 500);
+  };
+  auto r = rig.arm->stream(test_move(), ar4_joint_limits(Ar4Model::kMk3), so);
+  REQUIRE_MESSAGE(r, (r ? "" : r.error().message));
+  REQUIRE(stalled);
+  double max_rtt = 0.0;
+  for (const auto& c : cycles) max_rtt = std::max(max_rtt, c.round_trip_ms);
+  CHECK(max_rtt > 300.0);  // one exchange waited for the stalled thread
+  CHECK(r->max_tracking_error_rad < 1.5 * kDeg);
+}
+
+TEST_CASE("SimClock: on the wall clock (hardware path) the same emulator stall is a timeout") {
+  Rig rig = sim_rig(false);
+  REQUIRE(rig.arm->read_state());
+  EmulatorTestAccess::stall_serving_thread(*rig.emu, 800);
+  std::this_thread::sleep_for(30ms);
+  const auto t0 = Clock::now();
+  auto st = rig.arm->read_state();
+  const double waited = wall_since(t0);
+  REQUIRE_FALSE(st);
+  CHECK(st.error().code == DriverErrorCode::kTimeout);
+  CHECK(st.error().message.find("within 200 ms") != std::string::npos);
+  CHECK(st.error().message.find("simulation") == std::string::npos);
+  CHECK(waited >= 0.2);
+  CHECK(waited < 0.6);  // the wall-clock timeout, not the stall's end
+}
+
+TEST_CASE("SimClock: a dropped reply still times out on the world's clock") {
+  Rig rig = sim_rig(true);
+  rig.emu->inject(parse_fault("drop"));
+  const double s0 = rig.emu->sim_time();
+  const auto t0 = Clock::now();
+  auto st = rig.arm->stop();  // the ES reply to the zero-velocity MV is dropped
+  const double waited = wall_since(t0);
+  REQUIRE_FALSE(st);
+  CHECK(st.error().code == DriverErrorCode::kTimeout);
+  CHECK(st.error().message.find("of simulation time") != std::string::npos);
+  // 200 ms x time scale 3 of simulated time; the world runs (a reply is owed, not locked).
+  CHECK(rig.emu->sim_time() - s0 >= 0.6);
+  CHECK(waited >= 0.15);
+  CHECK(waited < 5.0);  // well before the backstop (200 ms + 5 s)
+}
+
+TEST_CASE("SimClock: an emulator that stops serving times out by the wall-clock backstop") {
+  EmulatorOptions eo;
+  eo.time_scale = 3.0;
+  eo.with_gripper = false;
+  eo.simulation_clock = true;
+  ConnectOptions co;
+  co.sim_reply_backstop = 300ms;
+  Rig rig;
+  rig.emu = std::make_unique<FirmwareEmulator>(eo);
+  rig.arm = make_arm_driver(eo.protocol);
+  co.time_scale = eo.time_scale;
+  co.simulation_clock = rig.emu->simulation_clock();
+  REQUIRE(rig.arm->connect(rig.emu->device_path(), co));
+  EmulatorTestAccess::stall_serving_thread(*rig.emu, 1500);  // the world stands still
+  std::this_thread::sleep_for(30ms);
+  const auto t0 = Clock::now();
+  auto st = rig.arm->read_state();
+  const double waited = wall_since(t0);
+  REQUIRE_FALSE(st);
+  CHECK(st.error().code == DriverErrorCode::kTimeout);
+  CHECK(st.error().message.find("backstop") != std::string::npos);
+  CHECK(waited >= 0.5 - 0.01);  // 200 ms + 300 ms of wall time
+  CHECK(waited < 1.4);          // not the stall's end (1.5 s)
+}
+
+TEST_CASE("SimClock: the clock token exists only for its own emulator's ptys") {
+  EmulatorOptions eo;
+  eo.with_gripper = true;
+  eo.simulation_clock = true;
+  FirmwareEmulator sim(eo);
+  const SimulationClock clock = sim.simulation_clock();
+  CHECK(clock.serves(sim.device_path()));
+  CHECK(clock.serves(sim.gripper_device_path()));
+  CHECK_FALSE(clock.serves("/dev/ttyACM0"));
+  // Another board (here a second emulator standing in for the real AR4) refuses the clock.
+  EmulatorOptions other = eo;
+  other.simulation_clock = false;
+  FirmwareEmulator board(other);
+  CHECK_THROWS_WITH_AS(board.simulation_clock(), doctest::Contains("without EmulatorOptions"),
+                       std::logic_error);
+  ConnectOptions co;
+  co.simulation_clock = clock;
+  auto arm = make_arm_driver(Protocol::kRos21);
+  auto s = arm->connect(board.device_path(), co);
+  REQUIRE_FALSE(s);
+  CHECK(s.error().code == DriverErrorCode::kBadArgument);
+  CHECK(s.error().message.find("belongs to the firmware emulator on " + sim.device_path()) !=
+        std::string::npos);
+  CHECK(board.received_bytes() == 0);  // refused before anything was opened or sent
+  GripperDriver g;
+  GripperOptions go;
+  go.simulation_clock = clock;
+  auto gs = g.connect(board.gripper_device_path(), go);
+  REQUIRE_FALSE(gs);
+  CHECK(gs.error().code == DriverErrorCode::kBadArgument);
+  // Its own pty, but a time scale that is not the emulator's.
+  co.time_scale = 2.0;
+  auto s2 = arm->connect(sim.device_path(), co);
+  REQUIRE_FALSE(s2);
+  CHECK(s2.error().message.find("differs from the emulator's") != std::string::npos);
+  // The token outlives its emulator: the clock then stands still.
+  std::optional<SimulationClock> kept;
+  double last = 0.0;
+  {
+    FirmwareEmulator brief(eo);
+    kept = brief.simulation_clock();
+    std::this_thread::sleep_for(50ms);
+    last = kept->now_s();
+  }
+  const double after = kept->now_s();
+  std::this_thread::sleep_for(30ms);
+  CHECK(kept->now_s() == after);
+  CHECK(after >= last);
+}
+
+TEST_CASE("SimClock: the gripper's reply timeout runs on the world's clock too") {
+  EmulatorOptions eo;
+  eo.time_scale = 3.0;
+  eo.simulation_clock = true;
+  FirmwareEmulator emu(eo);
+  GripperDriver g;
+  GripperOptions go;
+  go.simulation_clock = emu.simulation_clock();
+  REQUIRE(g.connect(emu.gripper_device_path(), go));
+  EmulatorTestAccess::stall_serving_thread(emu, 700);  // > the 500 ms gripper timeout
+  std::this_thread::sleep_for(30ms);
+  const auto t0 = Clock::now();
+  auto s = g.command(GripperCommand::close());
+  REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
+  CHECK(wall_since(t0) > 0.5);
 }

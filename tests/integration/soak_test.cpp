@@ -72,6 +72,9 @@ const fs::path& short_soak_dir() {
     CHECK(r.output.find("| kill | 1 | 1 | 1 | 1 |") != std::string::npos);
     CHECK(r.output.find("| engine-crash | 1 | 1 | 1 | 1 |") != std::string::npos);
     CHECK(r.output.find("0 violation(s)") != std::string::npos);
+    // The resumed play process logged its streams' tracking ("arm: tracking:" line).
+    CHECK(r.output.find("Max tracking error of the completed streams: -") == std::string::npos);
+    CHECK(r.output.find("Max tracking error of the completed streams: ") != std::string::npos);
     return d / "out" / "game-01";
   }();
   return dir;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <numbers>
 #include <string>
 #include <thread>
 
@@ -12,6 +14,14 @@ using arm::driver::DriverErrorCode;
 
 ArmLink::~ArmLink() {
   if (driver_) driver_->disconnect();
+  if (log_ && streams_ > 0) {
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "arm: tracking: %d streams, max tracking error %.3f deg (tolerance %.2f deg)\n",
+                  streams_, max_tracking_error_rad_ * 180.0 / std::numbers::pi,
+                  arm::driver::StreamOptions{}.tracking_tolerance_rad * 180.0 / std::numbers::pi);
+    *log_ << line;
+  }
 }
 
 Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& config,
@@ -21,6 +31,7 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
   namespace drv = arm::driver;
   std::unique_ptr<ArmLink> link(new ArmLink());
   link->world_ = world;
+  link->log_ = &log;
   link->limits_ = model.limits();
   const drv::Protocol protocol = drv::parse_protocol(config.arm.protocol);
   const drv::Ar4Model ar4 = drv::parse_ar4_model(config.arm.model);
@@ -37,15 +48,16 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
     eo.model = ar4;
     eo.time_scale = config.arm.speed;
     eo.with_gripper = true;
-    // The streamer runs on the simulated world's clock and the world waits for a stalled host
-    // (docs/arm_driver.md "Simulation clock"): a stall of this loaded host costs time, not
-    // accuracy. Real hardware keeps the wall clock.
+    // The streamer and the reply timeouts run on the simulated world's clock and the world
+    // waits for a stalled host (docs/arm_driver.md "Simulation clock"): a stall of this loaded
+    // host costs time, not accuracy. Real hardware keeps the wall clock: only an emulator can
+    // hand out its clock, and the driver accepts it only for that emulator's pty.
     eo.simulation_clock = true;
     link->emulator_ = std::make_unique<drv::FirmwareEmulator>(eo);
     device = link->emulator_->device_path();
     gripper_device = link->emulator_->gripper_device_path();
     co.time_scale = config.arm.speed;
-    co.clock = link->sim_clock();
+    co.simulation_clock = link->emulator_->simulation_clock();
     link->description_ = std::string("simulated AR4 ") + drv::to_string(ar4) + " (" +
                          drv::to_string(protocol) + " firmware emulator on " + device + ")";
   } else {
@@ -60,7 +72,9 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
       << " " << link->driver_->firmware().model << "\n";
   if (!gripper_device.empty()) {
     auto g = std::make_unique<drv::GripperDriver>();
-    if (auto s = g->connect(gripper_device); !s) {
+    drv::GripperOptions go;
+    if (link->emulator_) go.simulation_clock = link->emulator_->simulation_clock();
+    if (auto s = g->connect(gripper_device, go); !s) {
       return fail(s.error().code, "gripper on " + gripper_device + ": " + s.error().message);
     }
     link->driver_->attach_gripper(std::move(g));
@@ -85,14 +99,16 @@ Expected<Eigen::VectorXd, DriverError> ArmLink::settle(double timeout_s) {
   const auto t0 = std::chrono::steady_clock::now();
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    auto cur = q();
-    if (!cur) return cur;
-    if ((*cur - *prev).cwiseAbs().maxCoeff() < 1e-4) return cur;
+    auto cur = driver_->read_state();
+    if (!cur) return Unexpected(cur.error());
+    if ((cur->q - *prev).cwiseAbs().maxCoeff() < 1e-4 && cur->qd.cwiseAbs().maxCoeff() < 1e-3) {
+      return cur->q;
+    }
     if (std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(timeout_s)) {
       return fail(arm::driver::DriverErrorCode::kTimeout,
                   "the arm still moves " + std::to_string(timeout_s) + " s after the stop command");
     }
-    *prev = *cur;
+    *prev = cur->q;
   }
 }
 
@@ -102,13 +118,15 @@ Expected<arm::driver::StreamReport, DriverError> ArmLink::stream(
   // Set-points at 100 Hz of trajectory time (the firmware's 30 deg/s^2 ramps lag a coarser
   // stream by more than the tracking tolerance); a fast simulation multiplies the wall rate.
   so.rate_hz = 100.0;
-  if (emulator_ && speed_ > 1.5) {
-    // A faster-than-real-time simulation multiplies every scheduling hiccup of this host by
-    // the time scale (a 10 ms stall at speed 10 is 100 ms of firmware running on the last
-    // command), so the tracking tolerance grows with it. Real hardware keeps the default.
-    so.tracking_tolerance_rad *= speed_ / 1.5;
+  // The default 3 deg tolerance also at --speed > 1: on the simulation clock a host stall no
+  // longer grows with the time scale (docs/soak.md "Tracking tolerance": the speed/1.5
+  // widening of session 2 removed after measuring the error).
+  auto r = driver_->stream(trajectory, limits_, so);
+  if (r) {
+    ++streams_;
+    max_tracking_error_rad_ = std::max(max_tracking_error_rad_, r->max_tracking_error_rad);
   }
-  return driver_->stream(trajectory, limits_, so);
+  return r;
 }
 
 void ArmLink::sync_world(sim::GripperOutcome* outcome) {
@@ -161,7 +179,7 @@ Status<DriverError> ArmLink::recover(const DriverError& error, std::ostream& log
         arm::driver::ConnectOptions co;
         co.model = emulator_->options().model;
         co.time_scale = speed_;
-        co.clock = sim_clock();
+        co.simulation_clock = emulator_->simulation_clock();
         co.limits = limits_;
         last = driver_->connect(emulator_->device_path(), co);
       } else {

@@ -34,9 +34,15 @@ class ArmLink {
   std::string describe() const { return description_; }
 
   Expected<Eigen::VectorXd, arm::driver::DriverError> q();
-  /// Streams a checked trajectory; returns the report or the driver's error (arm stopped).
+  /// Streams a checked trajectory with the driver's default tracking tolerance (3 deg, also
+  /// in a faster-than-real-time simulation: it runs on the simulation clock); returns the
+  /// report or the driver's error (arm stopped).
   Expected<arm::driver::StreamReport, arm::driver::DriverError> stream(
       const arm::JointTrajectory& trajectory);
+  /// Largest tracking error of the completed streams so far [rad] and their number; the
+  /// destructor logs them ("arm: tracking: ..." line, read by `chessarm soak`).
+  double max_tracking_error_rad() const { return max_tracking_error_rad_; }
+  int streams() const { return streams_; }
   /// Moves the jaws to `width_m`; in simulation the world reacts (grasp or release).
   Status<arm::driver::DriverError> gripper(double width_m, bool grasp,
                                            sim::GripperOutcome* outcome = nullptr);
@@ -47,18 +53,16 @@ class ArmLink {
   /// After a fault: sends the stop again (one sent while the link was down never arrived) and
   /// waits until the joints are at rest -- the firmware ramps a stop down at its acceleration,
   /// so a pose read at once is several degrees short of where the arm stops (found by
-  /// `chessarm soak`). Returns the rest pose [rad]; an error when the stop cannot be sent or
-  /// the arm still moves after `timeout_s` (nothing may be planned from a moving pose).
+  /// `chessarm soak`). At rest = two readings 20 ms apart agree within 1e-4 rad and the
+  /// reported joint speeds (ROS JV) are below 1e-3 rad/s -- in simulation the position alone
+  /// could agree while the world is frozen for a stalled emulator thread. Returns the rest pose
+  /// [rad]; an error when the stop cannot be sent or the arm still moves after `timeout_s`
+  /// of wall time (nothing may be planned from a moving pose).
   Expected<Eigen::VectorXd, arm::driver::DriverError> settle(double timeout_s = 5.0);
 
  private:
   ArmLink() = default;
   void sync_world(sim::GripperOutcome* outcome);
-  /// The simulated world's clock for the streamer (the emulator outlives the driver).
-  std::function<double()> sim_clock() {
-    auto* emu = emulator_.get();
-    return [emu] { return emu->sim_time(); };
-  }
 
   std::unique_ptr<arm::driver::FirmwareEmulator> emulator_;
   std::unique_ptr<arm::driver::ArmDriver> driver_;
@@ -68,6 +72,9 @@ class ArmLink {
   double speed_ = 1.0;
   std::string description_;
   std::string gripper_device_;
+  std::ostream* log_ = nullptr;
+  double max_tracking_error_rad_ = 0.0;
+  int streams_ = 0;
 };
 
 }  // namespace chessarm::app

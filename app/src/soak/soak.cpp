@@ -10,6 +10,7 @@
 #include <deque>
 #include <optional>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -76,6 +77,29 @@ std::string last_error(const fs::path& log) {
   return err.empty() ? last : err;
 }
 
+/// The arm's tracking in a game log: the largest "max tracking error X deg" of the play
+/// processes' "arm: tracking:" lines (ArmLink, one per process that streamed; a process
+/// killed by -9 writes none) [deg, -1 when there is none], and the streams stopped by the
+/// tracking check ("deg off the plan").
+struct Tracking {
+  double max_deg = -1.0;
+  int stops = 0;
+};
+Tracking tracking(const fs::path& log) {
+  std::istringstream in(slurp(log));
+  std::string line;
+  Tracking t;
+  const std::string key = "max tracking error ";
+  while (std::getline(in, line)) {
+    if (line.find("deg off the plan") != std::string::npos) ++t.stops;
+    if (line.rfind("arm: tracking:", 0) != 0) continue;
+    const auto at = line.find(key);
+    if (at == std::string::npos) continue;
+    t.max_deg = std::max(t.max_deg, std::atof(line.c_str() + at + key.size()));
+  }
+  return t;
+}
+
 /// One fault as it went: the counters of the table.
 struct FaultOutcome {
   ScheduledFault fault;
@@ -93,6 +117,7 @@ struct GameRun {
   GameVerdict verdict;
   std::vector<FaultOutcome> faults;
   std::vector<std::string> violations;  ///< verdict's plus process/exit ones
+  Tracking tracking;                    ///< from the game's log
 };
 
 /// Reads the fault's effect from the journal (the play loop's diagnostics).
@@ -338,6 +363,7 @@ class Runner {
     }
     run.exit_code = rc;
     run.wall_s = since(t0);
+    run.tracking = tracking(log);
     if (rc >= 0 && rc != 0 && rc != 5) {
       run.violations.push_back("chessarm play exited " + std::to_string(rc) + ": " + last_error(log));
     }
@@ -414,10 +440,11 @@ class Runner {
       t << "| " << k << " | " << r.scheduled << " | " << r.injected << " | " << r.detected << " | "
         << r.recovered << " | " << (r.detected ? worst : "-") << " | " << measured.at(k) << " |\n";
     }
-    t << "\n| game | seed | nodes | faults | result | plies | wall [s] | motions verified / limits only | violations |\n"
-      << "|---:|---:|---:|---|---|---:|---:|---|---:|\n";
+    t << "\n| game | seed | nodes | faults | result | plies | wall [s] | motions verified / limits only | max tracking [deg] | violations |\n"
+      << "|---:|---:|---:|---|---|---:|---:|---|---:|---:|\n";
     int violations = static_cast<int>(global.size());
     double wall = 0;
+    Tracking all;
     for (const auto& r : runs) {
       std::string faults;
       for (const auto& f : r.faults) {
@@ -430,15 +457,25 @@ class Runner {
       if (!r.verdict.reason.empty()) result += " " + r.verdict.reason;
       t << "| " << r.plan.index << " | " << r.plan.seed << " | " << r.plan.nodes << " | " << faults
         << " | " << result << " | " << r.verdict.plies << " | " << w << " | "
-        << r.verdict.motions_verified << " / " << r.verdict.motions_limits_only << " | "
-        << r.violations.size() << " |\n";
+        << r.verdict.motions_verified << " / " << r.verdict.motions_limits_only << " | ";
+      char tr[48];
+      std::snprintf(tr, sizeof tr, "%.2f", r.tracking.max_deg);
+      t << (r.tracking.max_deg >= 0 ? tr : "-")
+        << (r.tracking.stops > 0 ? " (" + std::to_string(r.tracking.stops) + " stops)" : "")
+        << " | " << r.violations.size() << " |\n";
+      all.max_deg = std::max(all.max_deg, r.tracking.max_deg);
+      all.stops += r.tracking.stops;
       violations += static_cast<int>(r.violations.size());
       wall += r.wall_s;
     }
     char tot[64];
     std::snprintf(tot, sizeof tot, "%.1f s (games %.1f s)", total_s, wall);
+    char tr_all[64];
+    std::snprintf(tr_all, sizeof tr_all, "%.2f deg", all.max_deg);
     t << "\n(!) injected but not detected/recovered, (-) not struck (ply not reached or the\n"
-         "motion too short). Total " << tot << ", " << violations << " violation(s).\n";
+         "motion too short). Max tracking error of the completed streams: "
+      << (all.max_deg >= 0 ? tr_all : "-") << ", tracking stops: " << all.stops << ". Total "
+      << tot << ", " << violations << " violation(s).\n";
     for (const auto& g : global) t << "violation: " << g << "\n";
     out_ << t.str() << std::flush;
     std::ofstream(o_.out / "soak_report.md") << t.str();

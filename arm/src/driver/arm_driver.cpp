@@ -36,8 +36,29 @@ Status<DriverError> SerialArmDriver::connect(const std::string& device,
                                                    std::to_string(limits_.dof()) +
                                                    " joints, the AR4 has 6");
   }
+  if (options.simulation_clock) {
+    // The simulation clock belongs to one emulator: never to a real board's device.
+    const SimulationClock& clock = *options.simulation_clock;
+    if (!clock.serves(device)) {
+      return fail(DriverErrorCode::kBadArgument,
+                  "connect: the simulation clock belongs to the firmware emulator on " +
+                      clock.device() + ", not to " + device +
+                      " (real hardware runs on the wall clock)");
+    }
+    if (std::abs(options.time_scale - clock.time_scale()) > 1e-9 * clock.time_scale()) {
+      return fail(DriverErrorCode::kBadArgument,
+                  "connect: time_scale = " + std::to_string(options.time_scale) +
+                      " differs from the emulator's " + std::to_string(clock.time_scale()));
+    }
+    if (options.sim_reply_backstop.count() <= 0) {
+      return fail(DriverErrorCode::kBadArgument,
+                  "connect: sim_reply_backstop = " +
+                      std::to_string(options.sim_reply_backstop.count()) + " ms: must be > 0");
+    }
+  }
   SerialOptions so;
   so.baud = options.baud > 0 ? options.baud : default_baud_;
+  transport_.set_simulation_clock(options.simulation_clock, options.sim_reply_backstop);
   if (auto s = transport_.open(device, so); !s) return s;
   handshaken_ = false;
   return handshake();

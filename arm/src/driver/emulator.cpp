@@ -16,6 +16,7 @@
 
 #include "chessarm/arm/driver/firmware_emulator.hpp"
 #include "driver/emulator_impl.hpp"
+#include "driver/emulator_test_access.hpp"
 #include "driver/wire.hpp"
 
 namespace chessarm::arm::driver {
@@ -25,6 +26,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kSubstep = 0.0005;  // integration step [s, simulated]
+// Simulation clock, arm at rest: the serving thread wakes at least every 20 ms (poll_once), so
+// one wake-up advances the world by at most 50 ms of wall time x time_scale; a longer stall of
+// the thread freezes the idle world too (a host's reply timeout on the simulation clock must
+// not expire because the emulator was not scheduled).
+constexpr double kMaxIdleWakeStepS = 0.05;
 
 }  // namespace
 
@@ -139,6 +145,8 @@ FirmwareEmulator::Impl::Impl(EmulatorOptions o) : options(std::move(o)), params(
   }
   teensy = open_pty();
   if (options.with_gripper) nano = open_pty();
+  clock_state->time_scale = options.time_scale;
+  publish_devices();
   wall_last = Clock::now();
   thread = std::thread([this] { run(); });
 }
@@ -155,6 +163,13 @@ FirmwareEmulator::Impl::~Impl() {
   close_pty(nano);
   ::close(wake_pipe[0]);
   ::close(wake_pipe[1]);
+}
+
+void FirmwareEmulator::Impl::publish_devices() {
+  std::lock_guard<std::mutex> lock(clock_state->mutex);
+  clock_state->devices.clear();
+  if (teensy.master >= 0) clock_state->devices.push_back(teensy.path);
+  if (nano.master >= 0) clock_state->devices.push_back(nano.path);
 }
 
 Pty FirmwareEmulator::Impl::open_pty() {
@@ -210,6 +225,7 @@ void FirmwareEmulator::Impl::raw_write(const Pty& p, const std::string& bytes) {
 }
 
 void FirmwareEmulator::Impl::teensy_write(std::string bytes) {
+  ++teensy_writes;
   if (!teensy_connected) return;
   if (drop_next > 0) {
     --drop_next;
@@ -332,6 +348,9 @@ void FirmwareEmulator::Impl::poll_once() {
     read_teensy();
     read_nano();
     flush_delayed();
+    // Published after the replies of this wake-up are written: a host that sees the world's
+    // time pass its reply deadline knows every line it sent before was answered (or dropped).
+    clock_state->t.store(sim_t, std::memory_order_release);
     fire.swap(pending_callbacks);
     callback = event_callback;
   }
@@ -354,6 +373,8 @@ void FirmwareEmulator::Impl::advance_to_now() {
       // arrival, then the world waits for the host.
       h = std::min(h, std::max(0.0, last_line_sim_t + options.lockstep_s - sim_t));
     }
+  } else if (options.simulation_clock) {
+    h = std::min(h, std::max(kMaxIdleWakeStepS, options.max_wake_step_s) * options.time_scale);
   }
   if (h <= 0.0) return;
   if (!moving()) {
@@ -475,12 +496,16 @@ void FirmwareEmulator::Impl::on_teensy_line(const std::string& line) {
   if (log.size() < 200000) log.push_back(logged);
   apply_faults_for_line();
   if (!teensy_connected) return;
+  const std::uint64_t writes = teensy_writes;
   if (options.protocol == Protocol::kRos21) {
     if (error_state) return;  // stateERR() never reads the serial port
     ros_line(line);
   } else {
     annin_line(line);
   }
+  // A line left unanswered (unknown header, a blocking routine's reply still to come): the
+  // host waits for it, it is not stalled, so lockstep must not freeze the world meanwhile.
+  if (teensy_writes == writes) reply_owed = true;
 }
 
 void FirmwareEmulator::Impl::read_nano() {
@@ -639,6 +664,7 @@ void FirmwareEmulator::replug() {
   m.teensy = Impl::open_pty();
   m.teensy_connected = true;
   m.delayed.clear();
+  m.publish_devices();
   const char c = 'x';
   [[maybe_unused]] auto r = ::write(m.wake_pipe[1], &c, 1);
 }
@@ -662,10 +688,34 @@ double FirmwareEmulator::sim_time() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->sim_t;
 }
-void FirmwareEmulator::stall_serving_thread(int wall_ms) {
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  impl_->stall_ms = std::max(0, wall_ms);
+SimulationClock FirmwareEmulator::simulation_clock() const {
+  if (!impl_->options.simulation_clock) {
+    throw std::logic_error("FirmwareEmulator::simulation_clock(): this emulator was created "
+                           "without EmulatorOptions::simulation_clock (its world runs on the "
+                           "wall clock)");
+  }
+  return SimulationClock(impl_->clock_state);
 }
 const EmulatorOptions& FirmwareEmulator::options() const { return impl_->options; }
+
+void EmulatorTestAccess::stall_serving_thread(FirmwareEmulator& emulator, int wall_ms) {
+  std::lock_guard<std::mutex> lock(emulator.impl_->mutex);
+  emulator.impl_->stall_ms = std::max(0, wall_ms);
+}
+
+// ---------------------------------------------------------------------------------------------
+// SimulationClock (simulation_clock.hpp)
+
+double SimulationClock::now_s() const { return state_->t.load(std::memory_order_acquire); }
+double SimulationClock::time_scale() const { return state_->time_scale; }
+bool SimulationClock::serves(const std::string& device) const {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  return std::find(state_->devices.begin(), state_->devices.end(), device) !=
+         state_->devices.end();
+}
+std::string SimulationClock::device() const {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  return state_->devices.empty() ? std::string("(no pty)") : state_->devices.front();
+}
 
 }  // namespace chessarm::arm::driver

@@ -3,10 +3,12 @@
 // mutex guards everything the accessors read.
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -15,6 +17,18 @@
 #include "chessarm/arm/driver/firmware_emulator.hpp"
 
 namespace chessarm::arm::driver {
+
+namespace detail {
+/// What a SimulationClock reads: the world time the serving thread publishes at the end of
+/// each wake-up (after answering the lines it read), the time scale, and the emulator's
+/// current pty slaves (for SimulationClock::serves). Outlives the emulator when a clock does.
+struct SimClockState {
+  std::atomic<double> t{0.0};  // [s, simulated]
+  double time_scale = 1.0;
+  mutable std::mutex mutex;    // guards devices
+  std::vector<std::string> devices;  // [0] Teensy, [1] Nano (if any)
+};
+}  // namespace detail
 
 /// One joint of the simulated arm, in firmware coordinates (ROS: actuator degrees;
 /// Annin: joint degrees). `cmd` is the stepper's step counter, `phys` the real joint (they
@@ -127,8 +141,11 @@ struct FirmwareEmulator::Impl {
   std::chrono::steady_clock::time_point wall_last;
   double sim_t = 0.0;
   double last_line_sim_t = 0.0;  // arrival of the last Teensy command line [s, simulated]
-  int stall_ms = 0;              // stall_serving_thread()
-  bool reply_owed = false;       // a reply was dropped since the last received line
+  int stall_ms = 0;              // EmulatorTestAccess::stall_serving_thread()
+  std::shared_ptr<detail::SimClockState> clock_state = std::make_shared<detail::SimClockState>();
+  void publish_devices();        // teensy/nano paths -> clock_state
+  bool reply_owed = false;       // the last received line was not answered (dropped/none)
+  std::uint64_t teensy_writes = 0;  // teensy_write() calls (replies, incl. dropped ones)
   std::array<SimJoint, 6> joints;
   bool estop_latched = false;
   bool estop_button = false;

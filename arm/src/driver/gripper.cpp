@@ -16,7 +16,16 @@ Status<DriverError> GripperDriver::connect(const std::string& device, const Grip
     return fail(Code::kBadArgument, "gripper: max_width_m must be > 0 and open_angle_deg must "
                                     "differ from closed_angle_deg");
   }
+  if (options.simulation_clock && !options.simulation_clock->serves(device)) {
+    return fail(Code::kBadArgument, "gripper: the simulation clock belongs to the firmware "
+                                    "emulator on " + options.simulation_clock->device() +
+                                        ", not to " + device);
+  }
+  if (options.simulation_clock && options.sim_reply_backstop.count() <= 0) {
+    return fail(Code::kBadArgument, "gripper: sim_reply_backstop must be > 0 ms");
+  }
   options_ = options;
+  transport_.set_simulation_clock(options.simulation_clock, options.sim_reply_backstop);
   SerialOptions so;
   so.baud = options.baud > 0 ? options.baud
                              : (options.firmware == NanoFirmware::kRos ? 115200 : 9600);

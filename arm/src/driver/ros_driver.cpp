@@ -9,7 +9,7 @@
 // streamer compares positions.
 #include <algorithm>
 #include <cmath>
-#include <functional>
+#include <optional>
 #include <numbers>
 #include <thread>
 
@@ -193,10 +193,11 @@ class Ros21Driver final : public SerialArmDriver {
   // Reads lines until one starts with `header`; DB/WN lines are kept as diagnostics, ER lines
   // are errors (TeensyDriver::exchange semantics, ar4.md §3.1).
   Expected<std::string, DriverError> read_reply(const char* header, ms timeout, const std::string& what) {
-    const auto deadline = Clock::now() + timeout;
+    // One deadline for all lines of the reply (DB/WN lines do not extend it), on the
+    // transport's time base: wall clock, or the simulation clock with its backstop.
+    const SerialTransport::Deadline deadline = transport_.deadline_after(timeout);
     for (;;) {
-      const auto left = std::chrono::duration_cast<ms>(deadline - Clock::now());
-      auto line = transport_.read_line(std::max(left, ms(0)));
+      auto line = transport_.read_line(deadline);
       if (!line) {
         if (line.error().code == Code::kTimeout) {
           return fail(Code::kTimeout, what + ": no " + header + " reply within " +
@@ -325,10 +326,11 @@ Expected<StreamReport, DriverError> Ros21Driver::stream(const JointTrajectory& t
       std::chrono::duration<double>(period_wall));
   const auto start = Clock::now();
   // Trajectory time: the wall clock x time_scale, or the simulated world's clock.
-  const std::function<double()>& world = options_.clock;
-  const double world0 = world ? world() : 0.0;
+  const std::optional<SimulationClock>& world = options_.simulation_clock;
+  const double world0 = world ? world->now_s() : 0.0;
   auto traj_time = [&](Clock::time_point now) {
-    return world ? world() - world0 : std::chrono::duration<double>(now - start).count() * scale;
+    return world ? world->now_s() - world0
+                 : std::chrono::duration<double>(now - start).count() * scale;
   };
   auto next_wake = start;
   Eigen::VectorXd e_last = Eigen::VectorXd::Zero(kAr4Joints);

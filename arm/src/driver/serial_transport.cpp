@@ -7,6 +7,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -137,7 +138,51 @@ Status<DriverError> SerialTransport::write(std::string_view bytes) {
   return {};
 }
 
-Status<DriverError> SerialTransport::fill(Clock::time_point deadline, bool& got_data) {
+void SerialTransport::set_simulation_clock(std::optional<SimulationClock> clock,
+                                           std::chrono::milliseconds backstop) {
+  clock_ = std::move(clock);
+  backstop_ = backstop.count() > 0 ? backstop : std::chrono::milliseconds(5000);
+}
+
+SerialTransport::Deadline SerialTransport::deadline_after(std::chrono::milliseconds timeout) const {
+  Deadline d;
+  d.timeout = timeout;
+  d.wall_start = Clock::now();
+  if (!clock_) {
+    d.wall_end = d.wall_start + timeout;
+    return d;
+  }
+  d.simulated = true;
+  d.sim_start_s = clock_->now_s();
+  d.sim_end_s = d.sim_start_s +
+                std::chrono::duration<double>(timeout).count() * clock_->time_scale();
+  d.wall_end = d.wall_start + timeout + backstop_;
+  return d;
+}
+
+bool SerialTransport::expired(const Deadline& d) const {
+  if (Clock::now() >= d.wall_end) return true;
+  return d.simulated && clock_ && clock_->now_s() >= d.sim_end_s;
+}
+
+std::string SerialTransport::describe_wait(const Deadline& d) const {
+  std::string s = "within " + std::to_string(d.timeout.count()) + " ms";
+  if (!d.simulated) return s;
+  const double wall = std::chrono::duration<double>(Clock::now() - d.wall_start).count();
+  const double sim = clock_ ? clock_->now_s() - d.sim_start_s : 0.0;
+  const double scale = clock_ ? clock_->time_scale() : 1.0;
+  if (sim < d.sim_end_s - d.sim_start_s) {
+    return s + wire::format(" + the %.1f s wall-clock backstop: the simulation clock advanced "
+                            "only %.3f of %.3f s in %.3f s of wall time (is the emulator "
+                            "serving?)",
+                            std::chrono::duration<double>(backstop_).count(), sim,
+                            d.sim_end_s - d.sim_start_s, wall);
+  }
+  return s + wire::format(" of simulation time (%.3f s simulated at time scale %g, %.3f s wall)",
+                          sim, scale, wall);
+}
+
+Status<DriverError> SerialTransport::fill(const Deadline& deadline, bool& got_data) {
   got_data = false;
   if (fd_ < 0) return fail(Code::kNotConnected, "read: serial device not open");
   // Raw mode with VMIN = VTIME = 0: read() returns 0 both for "nothing yet" and on a hung-up
@@ -162,12 +207,14 @@ Status<DriverError> SerialTransport::fill(Clock::time_point deadline, bool& got_
       }
     }
     if (hangup) return fail(Code::kDisconnected, device_ + " hung up");
-    const auto now = Clock::now();
-    if (now >= deadline) return {};
-    const auto left =
-        std::chrono::duration_cast<std::chrono::microseconds>(deadline - now).count();
+    if (expired(deadline)) return {};
+    const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline.wall_end -
+                                                                            Clock::now())
+                          .count();
+    // On the simulation clock the world's time is checked every 5 ms of wall time.
+    const long long slice = deadline.simulated ? std::min<long long>(left, 5000) : left;
     pollfd p{fd_, POLLIN, 0};
-    const int r = ::poll(&p, 1, static_cast<int>((left + 999) / 1000));
+    const int r = ::poll(&p, 1, static_cast<int>((std::max<long long>(slice, 0) + 999) / 1000));
     if (r < 0 && errno != EINTR) {
       return fail(Code::kIo, "poll on " + device_ + ": " + std::strerror(errno));
     }
@@ -175,8 +222,7 @@ Status<DriverError> SerialTransport::fill(Clock::time_point deadline, bool& got_
   }
 }
 
-Expected<std::string, DriverError> SerialTransport::read_line(std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
+Expected<std::string, DriverError> SerialTransport::read_line(const Deadline& deadline) {
   for (;;) {
     const auto nl = buffer_.find('\n');
     if (nl != std::string::npos) {
@@ -199,9 +245,8 @@ Expected<std::string, DriverError> SerialTransport::read_line(std::chrono::milli
     }
     bool got = false;
     if (auto s = fill(deadline, got); !s) return Unexpected<DriverError>(s.error());
-    if (!got && Clock::now() >= deadline) {
-      return fail(Code::kTimeout, "no reply line from " + device_ + " within " +
-                                      std::to_string(timeout.count()) + " ms" +
+    if (!got && expired(deadline)) {
+      return fail(Code::kTimeout, "no reply line from " + device_ + " " + describe_wait(deadline) +
                                       (buffer_.empty() ? std::string(" (nothing received)")
                                                        : ", partial " + quote(buffer_)));
     }
@@ -209,8 +254,7 @@ Expected<std::string, DriverError> SerialTransport::read_line(std::chrono::milli
 }
 
 Expected<std::string, DriverError> SerialTransport::read_until(std::string_view token,
-                                                               std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
+                                                               const Deadline& deadline) {
   for (;;) {
     std::size_t start = 0;
     while (start < buffer_.size() && (buffer_[start] == '\r' || buffer_[start] == '\n')) ++start;
@@ -230,9 +274,9 @@ Expected<std::string, DriverError> SerialTransport::read_until(std::string_view 
     }
     bool got = false;
     if (auto s = fill(deadline, got); !s) return Unexpected<DriverError>(s.error());
-    if (!got && Clock::now() >= deadline) {
-      return fail(Code::kTimeout, "no '" + std::string(token) + "' from " + device_ +
-                                      " within " + std::to_string(timeout.count()) + " ms" +
+    if (!got && expired(deadline)) {
+      return fail(Code::kTimeout, "no '" + std::string(token) + "' from " + device_ + " " +
+                                      describe_wait(deadline) +
                                       (buffer_.empty() ? std::string(" (nothing received)")
                                                        : ", got " + quote(buffer_)));
     }

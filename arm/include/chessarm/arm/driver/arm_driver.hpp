@@ -25,6 +25,7 @@
 #include "chessarm/arm/driver/errors.hpp"
 #include "chessarm/arm/driver/gripper.hpp"
 #include "chessarm/arm/driver/serial_transport.hpp"
+#include "chessarm/arm/driver/simulation_clock.hpp"
 #include "chessarm/arm/trajectory.hpp"
 
 namespace chessarm::arm::driver {
@@ -42,19 +43,27 @@ Protocol parse_protocol(const std::string& text);
 struct ConnectOptions {
   Ar4Model model = Ar4Model::kMk3;
   int baud = 0;  ///< 0: the protocol's default (115200 ROS, 9600 Annin)
-  /// Timeout of one ordinary exchange (command -> reply) [ms].
+  /// Timeout of one ordinary exchange (command -> reply) [ms of wall time; on the simulation
+  /// clock: ms x time_scale of simulated time, see simulation_clock].
   std::chrono::milliseconds reply_timeout{200};
-  /// Timeout of blocking commands (JC/JM calibration, PK, Annin RJ/LL) [ms of wall time].
+  /// Timeout of blocking commands (JC/JM calibration, PK, Annin RJ/LL) [ms, as reply_timeout].
   std::chrono::milliseconds blocking_timeout{90000};
   /// Simulated-time factor: 1 for real hardware; k > 1 plays trajectories k times faster in
   /// wall time and must equal the emulator's EmulatorOptions::time_scale.
   double time_scale = 1.0;
-  /// The streamer's trajectory clock [s, any origin]. Empty (real hardware): the wall clock x
-  /// time_scale. Simulation: the world's clock, FirmwareEmulator::sim_time() of an emulator
-  /// with EmulatorOptions::simulation_clock, so a frozen simulated world pauses the
-  /// trajectory instead of letting it run ahead (docs/arm_driver.md "Simulation clock").
-  /// Reply timeouts stay in wall time.
-  std::function<double()> clock;
+  /// Simulation only: the world's clock, FirmwareEmulator::simulation_clock() (an emulator
+  /// with EmulatorOptions::simulation_clock). connect() refuses it (kBadArgument) for any
+  /// device but that emulator's own pty and when time_scale differs from the emulator's, so
+  /// real hardware always runs on the wall clock. With it (docs/arm_driver.md "Simulation
+  /// clock"): the streamer's trajectory time is the world's time (a frozen world pauses the
+  /// trajectory instead of letting it run ahead), and every reply timeout is measured on the
+  /// world's clock (a wait of T ends after T x time_scale of simulated time), so a serving
+  /// thread the host OS did not schedule cannot fake a timeout; `sim_reply_backstop` bounds
+  /// each wait in wall time (T + backstop) so a dead emulator still times out.
+  /// Empty (real hardware, or an emulator on the wall clock): wall clock x time_scale.
+  std::optional<SimulationClock> simulation_clock;
+  /// Wall-clock backstop added to every reply timeout on the simulation clock [ms, > 0].
+  std::chrono::milliseconds sim_reply_backstop{5000};
   /// Joint limits used by home/park/move_joints (defaults to ar4_joint_limits(model)).
   std::optional<JointLimits> limits;
   /// ROS firmware: JC calibration sequence (type digit + joint order), Annin fork default.

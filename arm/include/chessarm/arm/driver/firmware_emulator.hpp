@@ -21,6 +21,7 @@
 #include "chessarm/arm/driver/ar4_params.hpp"
 #include "chessarm/arm/driver/arm_driver.hpp"
 #include "chessarm/arm/driver/gripper.hpp"
+#include "chessarm/arm/driver/simulation_clock.hpp"
 
 namespace chessarm::arm::driver {
 
@@ -62,10 +63,12 @@ struct EmulatorOptions {
   std::array<double, kAr4Joints> annin_cal_base_offset_deg{};
   std::vector<Fault> faults;
   /// Simulation clock (docs/arm_driver.md "Simulation clock"), for a host in the same process
-  /// that reads sim_time() as its clock (ConnectOptions::clock). Off (the default): the
+  /// that runs on the world's clock (simulation_clock() -> ConnectOptions::simulation_clock:
+  /// trajectory time and reply timeouts). Off (the default): the
   /// simulated clock is the wall clock x time_scale, as for firmware-sim and a host elsewhere.
   /// On: (1) while the arm moves, one wake-up of the serving thread advances the simulated
-  /// time by at most max_wake_step_s x time_scale, so a serving thread the host OS did not
+  /// time by at most max_wake_step_s x time_scale (at rest: 50 ms x time_scale; the thread
+  /// wakes every 20 ms), so a serving thread the host OS did not
   /// schedule freezes the simulated world instead of integrating the whole stall on the last
   /// command in one jump (the real firmware never stalls); (2) lockstep: while the arm moves
   /// under the host's commands (no blocking routine, link connected) the simulated time runs
@@ -137,15 +140,17 @@ class FirmwareEmulator {
   std::vector<std::string> received_log() const;
   /// The ROS firmware is in its unrecoverable error state.
   bool in_error_state() const;
-  /// Simulated time since start [s]: with EmulatorOptions::simulation_clock, the clock the
-  /// host's streamer must use (ConnectOptions::clock); without it, wall time x time_scale.
+  /// Simulated time since start [s]: with EmulatorOptions::simulation_clock, the world's
+  /// clock; without it, wall time x time_scale.
   double sim_time() const;
-  /// Test hook: the serving thread sleeps `wall_ms` at its next wake-up, outside its lock,
-  /// like a thread the host OS did not schedule (a stall of the simulator itself).
-  void stall_serving_thread(int wall_ms);
+  /// The world's clock as the token the drivers accept (ConnectOptions::simulation_clock,
+  /// GripperOptions::simulation_clock); only an emulator can make one, and it is bound to
+  /// this emulator's ptys. Throws std::logic_error unless EmulatorOptions::simulation_clock.
+  SimulationClock simulation_clock() const;
   const EmulatorOptions& options() const;
 
  private:
+  friend struct EmulatorTestAccess;  // test hooks (arm/src/driver/emulator_test_access.hpp)
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

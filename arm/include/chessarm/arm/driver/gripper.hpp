@@ -4,10 +4,12 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "chessarm/arm/driver/errors.hpp"
 #include "chessarm/arm/driver/serial_transport.hpp"
+#include "chessarm/arm/driver/simulation_clock.hpp"
 
 namespace chessarm::arm::driver {
 
@@ -28,8 +30,14 @@ struct GripperOptions {
   double closed_angle_deg = 0.0;        ///< servo angle at width 0
   double open_angle_deg = 35.0;         ///< servo angle at width `max_width_m`
   double max_width_m = 0.014;           ///< jaw opening at `open_angle_deg` [m]
-  std::chrono::milliseconds timeout{500};
+  std::chrono::milliseconds timeout{500};  ///< reply timeout [ms; see simulation_clock]
   std::chrono::milliseconds boot_wait{0};  ///< the ROS driver waits 2 s after opening a Nano
+  /// Simulation only: the emulator's clock (FirmwareEmulator::simulation_clock()); reply
+  /// timeouts then run on the world's clock with a wall-clock backstop of `timeout` +
+  /// `sim_reply_backstop`, as ConnectOptions::simulation_clock. connect() refuses it
+  /// (kBadArgument) for a device that is not that emulator's pty.
+  std::optional<SimulationClock> simulation_clock;
+  std::chrono::milliseconds sim_reply_backstop{5000};  ///< [ms, > 0]
 };
 
 /// What to do with the gripper.
