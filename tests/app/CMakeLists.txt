@@ -7,5 +7,6 @@ chessarm_add_test(app SOURCES
   charuco_cli_test.cpp
   hand_eye_test.cpp
   hand_eye_file_test.cpp
+  hand_eye_flow_test.cpp
   config_test.cpp
   DEPS chessarm_app)

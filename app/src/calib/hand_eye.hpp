@@ -36,7 +36,13 @@ struct HandEyeSolution {
   double residual_rotation_rad = 0.0;   ///< RMS rotation angle of the same [rad]
 };
 
-enum class HandEyeErrorCode { kTooFewSamples, kSolveFailed, kIo };
+enum class HandEyeErrorCode {
+  kTooFewSamples,  ///< too few poses measured
+  kSolveFailed,    ///< a solver or the arm failed
+  kIo,             ///< the calibration file
+  kNoBoard,        ///< the board (for the rough camera pose) was not found
+  kTagNotSeen,     ///< the camera did not see the calibration tag in most poses
+};
 using HandEyeError = Error<HandEyeErrorCode>;
 
 /// Solves X_RC by every method; sorted best residual first. Needs >= 3 samples with

@@ -1,12 +1,16 @@
-// chessarm calibrate hand-eye: camera-to-base X_RC (eye-to-hand) and board-to-base X_RB.
+// chessarm calibrate hand-eye: camera-to-base X_RC (eye-to-hand) and board-to-base X_RB, on the
+// simulated arm and camera or on hardware (--serial and --camera), by the same procedure.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "calib/hand_eye.hpp"
 #include "calib/hand_eye_refine.hpp"
 #include "chessarm/planner/planner.hpp"
+#include "chessarm/planner/recovery.hpp"
 #include "chessarm/vision/scene.hpp"
 #include "cli/args.hpp"
 #include "commands/commands.hpp"
@@ -17,6 +21,61 @@
 #include "play/hand_eye_flow.hpp"
 
 namespace chessarm::app {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// "x,y,z,roll,pitch,yaw" [m, deg] -> X_RC with R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Isometry3d parse_rough_camera(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(x)) {
+      throw cli::UsageError("--rough-camera '" + text + "': '" + item + "' is not a number");
+    }
+    v.push_back(x);
+  }
+  if (v.size() != 6) {
+    throw cli::UsageError("--rough-camera '" + text +
+                          "': needs 6 numbers x,y,z [m],roll,pitch,yaw [deg]");
+  }
+  if (Eigen::Vector3d(v[0], v[1], v[2]).norm() > 5.0) {
+    throw cli::UsageError("--rough-camera '" + text + "': the camera is more than 5 m from the "
+                          "robot base (units are metres)");
+  }
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = (Eigen::AngleAxisd(v[5] * kDeg, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(v[4] * kDeg, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(v[3] * kDeg, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  X.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return X;
+}
+
+/// x, y, z [m], roll, pitch, yaw [deg] (R = Rz(yaw) Ry(pitch) Rx(roll)), as --rough-camera reads.
+nlohmann::json pose_json(const Eigen::Isometry3d& X) {
+  const Eigen::Matrix3d& R = X.linear();
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return {{"xyz_m", {X.translation().x(), X.translation().y(), X.translation().z()}},
+          {"rpy_deg", {roll / kDeg, pitch / kDeg, yaw / kDeg}}};
+}
+
+nlohmann::json error_json(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const auto [t, r] = pose_difference(a, b);
+  return {{"translation_m", t}, {"rotation_rad", r}};
+}
+
+}  // namespace
 
 int run_calibrate_hand_eye(const Args& args) {
   cli::ArgParser p("chessarm calibrate hand-eye",
@@ -26,13 +85,27 @@ int run_calibrate_hand_eye(const Args& args) {
                    "Daniilidis (cv::calibrateHandEye) and Shah, Li "
                    "(cv::calibrateRobotWorldHandEye) methods, then refined by Levenberg-Marquardt on "
                    "the reprojection error of the tag corners over all poses; the result is "
-                   "saved with its residuals. Then the board pose X_RB = X_RC X_CB from the camera.\n"
-                   "Runs on the simulated arm and camera (known ground truth); on hardware "
-                   "this build is not able to run the procedure yet (it needs the same pose "
-                   "generation seeded by a rough camera position, see docs/play.md).");
+                   "saved with its residuals. Then the arm returns to where it started and the "
+                   "board pose X_RB = X_RC X_CB follows from the camera.\n"
+                   "The poses are aimed at a rough camera pose: the nominal board pose "
+                   "(planner.X_RB of the config) and the board the camera sees at start-up, or "
+                   "--rough-camera. Every motion is checked by the planner (limits, collisions) "
+                   "before it is streamed. Simulated arm and camera by default (the report adds "
+                   "the errors against the simulated ground truth); --serial and --camera run "
+                   "it on hardware (the report gives residuals and the conditioning). Put the "
+                   "tag plate (id 100, 80 mm, on a plate held flat in the fingers, printed face "
+                   "away from the flange) in the gripper first.\n"
+                   "Exit codes: 0 saved, 1 failed (arm, camera, tag not seen), 2 bad input.");
   p.option("config", "FILE", "YAML configuration")
+      .option("serial", "PATH", "the AR4 Teensy's serial device (default: simulated arm)")
+      .option("gripper-serial", "PATH", "the gripper Nano's serial device")
+      .option("camera", "INDEX|URL", "real camera (default: simulated camera)")
       .option("out", "FILE", "where to save X_RC", "calibration/hand_eye.yaml")
       .option("poses", "N", "poses to measure", "20")
+      .option("min-poses", "N", "fewest measured poses for a result", "8")
+      .option("rough-camera", "X,Y,Z,ROLL,PITCH,YAW",
+              "rough camera pose X_RC in the robot base [m, deg; R = Rz(yaw) Ry(pitch) "
+              "Rx(roll)] instead of the one from the board")
       .option("noise", "SIGMA", "simulated sensor noise [grey levels]")
       .option("seed", "N", "pose selection seed", "7")
       .option("speed", "X", "simulation speed")
@@ -40,14 +113,33 @@ int run_calibrate_hand_eye(const Args& args) {
       .flag("json", "machine-readable result");
   p.parse(args);
   AppConfig cfg = p.has("config") ? AppConfig::load(*p.get("config")) : AppConfig::defaults();
+  if (auto v = p.get("serial")) cfg.arm.serial = *v;
+  if (auto v = p.get("gripper-serial")) cfg.arm.gripper_serial = *v;
+  if (auto v = p.get("camera")) cfg.camera.source = *v;
   if (auto v = p.get_double("noise")) cfg.sim.noise_sigma = *v;
   if (auto v = p.get_double("speed")) cfg.arm.speed = *v;
   cfg.validate();
-  if (!cfg.arm.serial.empty() || !cfg.camera.source.empty()) {
-    std::cerr << "error: calibrate hand-eye runs on the simulated arm and camera only in this "
-                 "build (see --help)\n";
-    return 1;
+  const bool sim = cfg.arm.serial.empty();
+  if (sim != cfg.camera.source.empty()) {
+    throw cli::UsageError(
+        std::string("calibrate hand-eye needs the arm and the camera both real (--serial and "
+                    "--camera) or both simulated: ") +
+        (sim ? "the real camera cannot see the simulated arm's tag"
+             : "the simulated camera cannot see the real arm"));
   }
+  HandEyeFlowOptions ho;
+  ho.out_path = *p.get("out");
+  ho.poses = static_cast<int>(*p.get_int("poses"));
+  ho.min_poses = static_cast<int>(*p.get_int("min-poses"));
+  ho.seed = static_cast<unsigned>(*p.get_int("seed"));
+  if (ho.poses < 3) throw cli::UsageError("--poses must be >= 3");
+  if (ho.min_poses < 3 || ho.min_poses > ho.poses) {
+    throw cli::UsageError("--min-poses must be in [3, --poses]");
+  }
+  const int board_frames = static_cast<int>(*p.get_int("board-frames"));
+  if (board_frames < 1) throw cli::UsageError("--board-frames must be >= 1");
+  std::optional<RoughCamera> rough_given;
+  if (auto v = p.get("rough-camera")) rough_given = RoughCamera{parse_rough_camera(*v), "--rough-camera", 0};
   std::ostream& log = p.has("json") ? std::cerr : std::cout;
   planner::PlannerConfig pcfg = cfg.planner;
   auto cam = vision::CameraModel::load(resolve_data_path(cfg.camera.calibration));
@@ -55,57 +147,113 @@ int run_calibrate_hand_eye(const Args& args) {
     std::cerr << "error: camera calibration: " << cam.error().message << "\n";
     return 2;
   }
+  // The collision world: the start position on the nominal board (pcfg.X_RB); in simulation
+  // the world's true board pose is the same nominal one.
   const board::Position start = board::Position::start();
-  sim::World world(pcfg.board, pcfg.X_RB, pcfg.model, cfg.sim.seed);
-  world.reset(start);
-  auto arm = ArmLink::open(cfg, pcfg.model, &world, log);
+  std::unique_ptr<sim::World> world;
+  if (sim) {
+    world = std::make_unique<sim::World>(pcfg.board, pcfg.X_RB, pcfg.model, cfg.sim.seed);
+    world->reset(start);
+  }
+  auto arm = ArmLink::open(cfg, pcfg.model, world.get(), log);
   if (!arm) {
     std::cerr << "error: " << arm.error().message << "\n";
     return 1;
   }
-  const Eigen::Isometry3d X_CB_true = sim_camera_pose(cfg);
-  const Eigen::Isometry3d X_RC_true = pcfg.X_RB * X_CB_true.inverse();
+  // Frames: the real camera, or the simulated one drawing the tag where the arm holds it.
+  // Ground truth (simulation) is only reported, never used to choose poses or to solve.
+  std::unique_ptr<FrameSource> frames;
+  std::optional<HandEyeTruth> truth;
+  Eigen::Isometry3d X_CB_true = Eigen::Isometry3d::Identity();
   vision::RenderOptions ro;
   ro.noise_sigma = cfg.sim.noise_sigma;
   ro.seed = cfg.sim.seed;
-  HandEyeFlowOptions ho;
-  ho.out_path = *p.get("out");
-  ho.poses = static_cast<int>(*p.get_int("poses"));
-  ho.seed = static_cast<unsigned>(*p.get_int("seed"));
-  if (ho.poses < 3) throw cli::UsageError("--poses must be >= 3");
-  if (*p.get_int("board-frames") < 1) throw cli::UsageError("--board-frames must be >= 1");
-  auto r = run_hand_eye_flow(**arm, world, pcfg, *cam, X_RC_true, ro, start, ho, log);
+  if (sim) {
+    X_CB_true = sim_camera_pose(cfg);
+    const Eigen::Isometry3d X_RC_true = pcfg.X_RB * X_CB_true.inverse();
+    auto sc = std::make_unique<HandEyeSimCamera>(*world, **arm, pcfg.model, *cam, X_RC_true,
+                                                 pcfg.X_RB, ro, ho);
+    HandEyeSimCamera* scp = sc.get();
+    truth = HandEyeTruth{X_RC_true, [scp] { return scp->last_X_CT_true(); }};
+    frames = std::move(sc);
+  } else {
+    auto c = DeviceCamera::open(cfg.camera.source, cam->size());
+    if (!c) {
+      std::cerr << "error: " << c.error().message << "\n";
+      return 1;
+    }
+    frames = std::move(*c);
+  }
+  RoughCamera rough;
+  if (rough_given) {
+    rough = *rough_given;
+  } else {
+    auto r = rough_camera_from_board(*frames, *cam, pcfg.board, pcfg.X_RB);
+    if (!r) {
+      std::cerr << "error: hand-eye calibration: " << r.error().message << "\n";
+      return 1;
+    }
+    rough = *r;
+  }
+  log << "hand-eye: rough camera pose from " << rough.source << ": "
+      << pose_json(rough.X_RC).dump() << "\n";
+  auto q_start = (*arm)->q();
+  if (!q_start) {
+    std::cerr << "error: arm: " << q_start.error().message << "\n";
+    return 1;
+  }
+  auto r = run_hand_eye_flow(**arm, *frames, pcfg, *cam, rough, start, ho, log,
+                             truth ? &*truth : nullptr);
   if (!r) {
     std::cerr << "error: hand-eye calibration: " << r.error().message << "\n";
     return 1;
   }
-  // Board pose from the camera with the calibrated X_RC: one frame's pose (vision), then one
-  // fit to the board tags' corners of `board_frames` frames.
-  SimCamera camera(world, *cam, X_CB_true, ro);
-  Eyes eyes(camera, *cam, pcfg.board);
+  // Back to where the arm started (out of the board's view, as it was when the board was
+  // seen), by a checked motion; then the board pose from the camera with the new X_RC.
+  {
+    auto q_now = (*arm)->q();
+    if (!q_now) {
+      std::cerr << "error: arm: " << q_now.error().message << "\n";
+      return 1;
+    }
+    auto back = planner::plan_joint_motion(pcfg, start, *q_now, *q_start);
+    if (!back) {
+      std::cerr << "error: return to the start pose: " << back.error().message << "\n";
+      return 1;
+    }
+    if (back->points.size() > 1) {
+      if (auto s = (*arm)->stream(*back); !s) {
+        std::cerr << "error: return to the start pose: " << s.error().message << "\n";
+        return 1;
+      }
+    }
+  }
+  // Board pose: one frame's pose (vision), then one fit to the board tags' corners of
+  // `board_frames` frames.
+  Eyes eyes(*frames, *cam, pcfg.board);
   auto view = eyes.wait_stable(20);
   if (!view) {
     std::cerr << "error: board: " << view.error().message << "\n";
     return 1;
   }
-  const int board_frames = static_cast<int>(*p.get_int("board-frames"));
-  std::vector<vision::TagDetections> frames = {view->detections};
-  while (static_cast<int>(frames.size()) < board_frames) {
+  std::vector<vision::TagDetections> board_dets = {view->detections};
+  while (static_cast<int>(board_dets.size()) < board_frames) {
     auto s = eyes.look();
     if (!s) {
       std::cerr << "error: board: " << s.error().message << "\n";
       return 1;
     }
-    frames.push_back(s->detections);
+    board_dets.push_back(s->detections);
   }
   Eigen::Matrix3d K;
   K << cam->fx, cam->skew, cam->cx, 0, cam->fy, cam->cy, 0, 0, 1;
   double board_rms_px = 0;
-  // What the detector measured of the board tags against the truth (undistorted image).
+  // What the detector measured of the board tags against the truth (simulation, undistorted).
   Eigen::Vector2d board_offset = Eigen::Vector2d::Zero();
   double board_sq = 0;
   int board_n = 0;
-  for (const vision::TagDetections& f : frames) {
+  for (const vision::TagDetections& f : board_dets) {
+    if (!sim) break;
     for (const vision::TagDetection& d : f.accepted) {
       for (const board::TagPlacement& t : pcfg.board.tags) {
         if (t.id != d.id) continue;
@@ -126,71 +274,132 @@ int run_calibrate_hand_eye(const Args& args) {
     board_offset /= board_n;
     board_sq = std::sqrt(board_sq / board_n);
   }
-  auto X_CB = fit_board_pose(frames, pcfg.board, K, view->pose.X_CB, &board_rms_px);
+  auto X_CB = fit_board_pose(board_dets, pcfg.board, K, view->pose.X_CB, &board_rms_px);
   if (!X_CB) {
     std::cerr << "error: " << X_CB.error().message << "\n";
     return 1;
   }
   const Eigen::Isometry3d X_RB = r->X_RC * *X_CB;
   const Eigen::Isometry3d X_RB_one = r->X_RC * view->pose.X_CB;
-  const auto [rc_t, rc_r] = pose_difference(r->X_RC, X_RC_true);
-  const auto [rb_t, rb_r] = pose_difference(X_RB, pcfg.X_RB);
-  const auto [rb1_t, rb1_r] = pose_difference(X_RB_one, pcfg.X_RB);
   // As the play loop uses it: the board lies flat on the table, keep position and heading.
   Eigen::Isometry3d X_RB_flat = Eigen::Isometry3d::Identity();
   X_RB_flat.linear() = Eigen::AngleAxisd(std::atan2(X_RB.linear()(1, 0), X_RB.linear()(0, 0)),
                                          Eigen::Vector3d::UnitZ())
                            .toRotationMatrix();
   X_RB_flat.translation() = X_RB.translation();
-  const auto [rbf_t, rbf_r] = pose_difference(X_RB_flat, pcfg.X_RB);
-  const TagCornerStats& cs = r->corners;
+  const HandEyeSolution& saved = r->solutions.front();
+  const HandEyeConditioning& hc = r->conditioning;
+
+  nlohmann::json j;
+  j["mode"] = sim ? "simulation" : "hardware";
+  j["samples"] = r->samples;
+  j["candidates"] = r->candidates;
+  j["unseen"] = r->unseen;
+  j["rough_camera"] = pose_json(rough.X_RC);
+  j["rough_camera"]["source"] = rough.source;
+  j["rough_camera"]["vs_solution"] = error_json(rough.X_RC, r->X_RC);
+  for (std::size_t i = 0; i < r->solutions.size(); ++i) {
+    const HandEyeSolution& s = r->solutions[i];
+    nlohmann::json m = {{"method", s.method},
+                        {"residual_translation_m", s.residual_translation_m},
+                        {"residual_rotation_rad", s.residual_rotation_rad},
+                        {"reprojection_rms_px", r->reprojection_rms_px[i]},
+                        {"vs_saved", error_json(s.X_RC, r->X_RC)}};
+    if (truth) {
+      const auto [dt, dr] = pose_difference(s.X_RC, truth->X_RC);
+      m["truth_translation_error_m"] = dt;
+      m["truth_rotation_error_rad"] = dr;
+    }
+    j["methods"].push_back(m);
+  }
+  j["best"] = saved.method;
+  j["X_RC"] = pose_json(r->X_RC);
+  j["X_RB"] = pose_json(X_RB_flat);
+  j["conditioning"] = {{"max_pairwise_rotation_rad", hc.max_pairwise_rotation_rad},
+                       {"rms_rotation_from_mean_rad", hc.rms_rotation_from_mean_rad},
+                       {"rotation_singular_values_rad",
+                        {hc.rotation_singular_values.x(), hc.rotation_singular_values.y(),
+                         hc.rotation_singular_values.z()}},
+                       {"position_spread_m", hc.position_spread_m}};
+  if (r->refinement) {
+    const HandEyeRefinement& f = *r->refinement;
+    j["refinement"] = {{"initial_rms_px", f.initial_rms_px},
+                       {"rms_px", f.rms_px},
+                       {"iterations", f.iterations},
+                       {"poses_used", std::count(f.used.begin(), f.used.end(), true)},
+                       {"pose_rms_px", f.pose_rms_px},
+                       {"sigma_translation_m", f.sigma_translation_m},
+                       {"sigma_rotation_rad", f.sigma_rotation_rad}};
+  }
+  j["board"] = {{"frames", board_dets.size()}, {"rms_px", board_rms_px},
+                {"tags", view->pose.tags_used.size()}};
+  if (truth) {
+    j["rough_camera"]["error"] = error_json(rough.X_RC, truth->X_RC);
+    if (r->corners) {
+      const TagCornerStats& cs = *r->corners;
+      j["tag_corners_vs_truth"] = {{"mean_offset_px", {cs.mean_offset_px.x(), cs.mean_offset_px.y()}},
+                                   {"rms_px", cs.rms_px},
+                                   {"max_px", cs.max_px}};
+    }
+    j["X_RC_error"] = error_json(r->X_RC, truth->X_RC);
+    j["X_RB_error"] = error_json(X_RB, pcfg.X_RB);
+    j["X_RB_flat_error"] = error_json(X_RB_flat, pcfg.X_RB);
+    j["X_RB_single_frame_error"] = error_json(X_RB_one, pcfg.X_RB);
+    j["board"]["corners_vs_truth"] = {{"mean_offset_px", {board_offset.x(), board_offset.y()}},
+                                      {"rms_px", board_sq}};
+  }
   if (p.has("json")) {
-    nlohmann::json j;
-    j["samples"] = r->samples;
-    for (std::size_t i = 0; i < r->solutions.size(); ++i) {
-      const HandEyeSolution& s = r->solutions[i];
-      const auto [dt, dr] = pose_difference(s.X_RC, X_RC_true);
-      j["methods"].push_back({{"method", s.method},
-                              {"residual_translation_m", s.residual_translation_m},
-                              {"residual_rotation_rad", s.residual_rotation_rad},
-                              {"reprojection_rms_px", r->reprojection_rms_px[i]},
-                              {"truth_translation_error_m", dt},
-                              {"truth_rotation_error_rad", dr}});
-    }
-    j["best"] = r->solutions.front().method;
-    if (r->refinement) {
-      const HandEyeRefinement& f = *r->refinement;
-      j["refinement"] = {{"initial_rms_px", f.initial_rms_px},
-                         {"rms_px", f.rms_px},
-                         {"iterations", f.iterations},
-                         {"poses_used", std::count(f.used.begin(), f.used.end(), true)},
-                         {"sigma_translation_m", f.sigma_translation_m},
-                         {"sigma_rotation_rad", f.sigma_rotation_rad}};
-    }
-    j["tag_corners_vs_truth"] = {{"mean_offset_px", {cs.mean_offset_px.x(), cs.mean_offset_px.y()}},
-                                 {"rms_px", cs.rms_px},
-                                 {"max_px", cs.max_px}};
-    j["X_RC_error"] = {{"translation_m", rc_t}, {"rotation_rad", rc_r}};
-    j["X_RB_error"] = {{"translation_m", rb_t}, {"rotation_rad", rb_r}};
-    j["X_RB_flat_error"] = {{"translation_m", rbf_t}, {"rotation_rad", rbf_r}};
-    j["X_RB_single_frame_error"] = {{"translation_m", rb1_t}, {"rotation_rad", rb1_r}};
-    j["board"] = {{"frames", frames.size()}, {"rms_px", board_rms_px},
-                  {"tags", view->pose.tags_used.size()},
-                  {"corners_vs_truth", {{"mean_offset_px", {board_offset.x(), board_offset.y()}},
-                                        {"rms_px", board_sq}}}};
     std::cout << j.dump(2) << "\n";
-  } else {
-    std::cout << "best method: " << r->solutions.front().method << "\n"
-              << "tag corners vs truth: mean offset (" << cs.mean_offset_px.x() << ", "
-              << cs.mean_offset_px.y() << ") px, RMS " << cs.rms_px << " px; board tags: ("
-              << board_offset.x() << ", " << board_offset.y() << ") px, RMS " << board_sq << " px\n"
-              << "X_RC error vs truth: " << rc_t * 1e3 << " mm, " << rc_r * 180 / M_PI << " deg\n"
-              << "X_RB (camera + X_RC) error vs truth: " << rb_t * 1e3 << " mm, "
-              << rb_r * 180 / M_PI << " deg (" << view->pose.tags_used.size() << " tags, "
-              << frames.size() << " frames, " << board_rms_px << " px; one frame: "
-              << rb1_t * 1e3 << " mm, " << rb1_r * 180 / M_PI << " deg)\n"
+    return 0;
+  }
+  std::cout << "saved: " << ho.out_path << " (" << saved.method << ", " << r->samples
+            << " poses, " << r->unseen << " reached but not seen)\n"
+            << "X_RC: " << j["X_RC"].dump() << "\n"
+            << "residuals: AX=XB/AX=ZB " << saved.residual_translation_m * 1e3 << " mm / "
+            << saved.residual_rotation_rad / kDeg << " deg";
+  if (r->refinement) {
+    const auto& pr = r->refinement->pose_rms_px;
+    std::cout << ", tag reprojection " << r->refinement->rms_px << " px RMS (worst pose "
+              << (pr.empty() ? 0.0 : *std::max_element(pr.begin(), pr.end())) << " px), 1-sigma "
+              << r->refinement->sigma_translation_m * 1e3 << " mm / "
+              << r->refinement->sigma_rotation_rad / kDeg << " deg";
+  }
+  std::cout << "\n";
+  double spread_t = 0, spread_r = 0;
+  for (const HandEyeSolution& s : r->solutions) {
+    const auto [dt, dr] = pose_difference(s.X_RC, r->X_RC);
+    if (s.residual_translation_m < 0.01) {  // methods that did not fail outright
+      spread_t = std::max(spread_t, dt);
+      spread_r = std::max(spread_r, dr);
+    }
+  }
+  std::cout << "methods: the closed-form methods with residual < 10 mm lie within " << spread_t * 1e3
+            << " mm / " << spread_r / kDeg << " deg of the saved X_RC\n"
+            << "conditioning: flange rotations up to " << hc.max_pairwise_rotation_rad / kDeg
+            << " deg apart, least-covered axis " << hc.rotation_singular_values.z() / kDeg
+            << " deg (singular value), positions " << hc.position_spread_m * 1e3 << " mm RMS\n"
+            << "board: X_RB " << j["X_RB"].dump() << " (" << view->pose.tags_used.size()
+            << " tags, " << board_dets.size() << " frames, " << board_rms_px << " px)\n";
+  if (truth) {
+    const auto [rc_t, rc_r] = pose_difference(r->X_RC, truth->X_RC);
+    const auto [rb_t, rb_r] = pose_difference(X_RB, pcfg.X_RB);
+    const auto [rb1_t, rb1_r] = pose_difference(X_RB_one, pcfg.X_RB);
+    const auto [rbf_t, rbf_r] = pose_difference(X_RB_flat, pcfg.X_RB);
+    const auto [ro_t, ro_r] = pose_difference(rough.X_RC, truth->X_RC);
+    std::cout << "simulation truth: rough camera pose off by " << ro_t * 1e3 << " mm, "
+              << ro_r / kDeg << " deg\n";
+    if (r->corners) {
+      const TagCornerStats& cs = *r->corners;
+      std::cout << "tag corners vs truth: mean offset (" << cs.mean_offset_px.x() << ", "
+                << cs.mean_offset_px.y() << ") px, RMS " << cs.rms_px << " px; board tags: ("
+                << board_offset.x() << ", " << board_offset.y() << ") px, RMS " << board_sq
+                << " px\n";
+    }
+    std::cout << "X_RC error vs truth: " << rc_t * 1e3 << " mm, " << rc_r / kDeg << " deg\n"
+              << "X_RB (camera + X_RC) error vs truth: " << rb_t * 1e3 << " mm, " << rb_r / kDeg
+              << " deg (one frame: " << rb1_t * 1e3 << " mm, " << rb1_r / kDeg << " deg)\n"
               << "X_RB flattened to the table (as play uses it): " << rbf_t * 1e3 << " mm, "
-              << rbf_r * 180 / M_PI << " deg\n";
+              << rbf_r / kDeg << " deg\n";
   }
   return 0;
 }

@@ -13,6 +13,8 @@
 #include "chessarm/arm/ik.hpp"
 #include "chessarm/arm/kinematics.hpp"
 #include "chessarm/planner/recovery.hpp"
+#include "chessarm/common/assert.hpp"
+#include "chessarm/vision/board_pose.hpp"
 #include "chessarm/vision/tags.hpp"
 
 namespace chessarm::app {
@@ -118,33 +120,151 @@ std::optional<TagMeasurement> measure_tag(const cv::Mat& image, const vision::Ca
   return m;
 }
 
-Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
-    ArmLink& arm, sim::World& world, const planner::PlannerConfig& config,
-    const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC_true,
-    const vision::RenderOptions& render, const board::Position& position,
-    const HandEyeFlowOptions& options, std::ostream& log) {
-  const arm::RobotModel& model = config.model;
-  // The tag plate is held flat between the fingers, printed face away from the flange: its
-  // centre `tag_offset_m` beyond the TCP along z_G, its normal z_T = -z_G (x_T = x_G).
+Eigen::Isometry3d nominal_X_GT(const HandEyeFlowOptions& options) {
   Eigen::Isometry3d X_GT = Eigen::Isometry3d::Identity();
   X_GT.translation() = Eigen::Vector3d(0, 0, options.tag_offset_m);
   X_GT.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  // Nominal tag position: 15 cm above the board centre, facing the camera.
+  return X_GT;
+}
+
+Expected<RoughCamera, HandEyeError> rough_camera_from_board(
+    FrameSource& frames, const vision::CameraModel& camera, const board::BoardGeometry& board,
+    const Eigen::Isometry3d& X_RB_nominal, int max_frames) {
+  static thread_local vision::TagDetector detector;
+  std::string why = "no frame";
+  for (int i = 0; i < max_frames; ++i) {
+    auto image = frames.grab();
+    if (!image) return fail(Code::kNoBoard, "camera: " + image.error().message);
+    auto pose = vision::locate_board(*image, camera, board, detector);
+    if (!pose) {
+      why = pose.error().message;
+      continue;
+    }
+    RoughCamera r;
+    r.X_RC = X_RB_nominal * pose->X_CB.inverse();
+    r.source = "board";
+    r.board_tags = static_cast<int>(pose->tags_used.size());
+    return r;
+  }
+  return fail(Code::kNoBoard, "the board was not found in " + std::to_string(max_frames) +
+                                  " frames for the rough camera pose (" + why +
+                                  "); give it with --rough-camera");
+}
+
+HandEyeConditioning hand_eye_conditioning(const std::vector<HandEyeSample>& samples) {
+  HandEyeConditioning c;
+  if (samples.empty()) return c;
+  const std::size_t n = samples.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Eigen::AngleAxisd d(samples[i].X_RE.linear().transpose() * samples[j].X_RE.linear());
+      c.max_pairwise_rotation_rad = std::max(c.max_pairwise_rotation_rad, std::abs(d.angle()));
+    }
+  }
+  // Mean rotation: the rotation vectors about the first pose, averaged (the spread is tens of
+  // degrees, well inside the logarithm's range), one re-centring step.
+  const Eigen::Matrix3d R0 = samples[0].X_RE.linear();
+  Eigen::MatrixXd W(3, static_cast<Eigen::Index>(n));
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::AngleAxisd d(R0.transpose() * samples[i].X_RE.linear());
+    W.col(static_cast<Eigen::Index>(i)) = d.angle() * d.axis();
+    mean += d.angle() * d.axis();
+    p_mean += samples[i].X_RE.translation();
+  }
+  mean /= static_cast<double>(n);
+  p_mean /= static_cast<double>(n);
+  const Eigen::Matrix3d R_mean =
+      R0 * Eigen::AngleAxisd(mean.norm(), mean.norm() > 0 ? mean.normalized()
+                                                         : Eigen::Vector3d::UnitX().eval())
+               .toRotationMatrix();
+  double sq = 0, psq = 0;
+  for (const HandEyeSample& s : samples) {
+    const double a = Eigen::AngleAxisd(R_mean.transpose() * s.X_RE.linear()).angle();
+    sq += a * a;
+    psq += (s.X_RE.translation() - p_mean).squaredNorm();
+  }
+  c.rms_rotation_from_mean_rad = std::sqrt(sq / static_cast<double>(n));
+  c.position_spread_m = std::sqrt(psq / static_cast<double>(n));
+  c.rotation_singular_values = Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues().head<3>();
+  return c;
+}
+
+HandEyeSimCamera::HandEyeSimCamera(const sim::World& world, ArmLink& arm,
+                                   const arm::RobotModel& model, vision::CameraModel camera,
+                                   const Eigen::Isometry3d& X_RC_true,
+                                   const Eigen::Isometry3d& X_RB_true,
+                                   vision::RenderOptions render, const HandEyeFlowOptions& options)
+    : world_(world),
+      arm_(arm),
+      model_(model),
+      camera_(std::move(camera)),
+      X_RC_true_(X_RC_true),
+      X_CB_true_(X_RC_true.inverse() * X_RB_true),
+      X_GT_(nominal_X_GT(options)),
+      render_(render),
+      tag_id_(options.tag_id),
+      tag_size_m_(options.tag_size_m) {
+  CHESSARM_ASSERT(arm.emulator() != nullptr);
+}
+
+Expected<cv::Mat, FrameError> HandEyeSimCamera::grab() {
+  vision::RenderOptions ro = render_;
+  ro.noise_sigma = 0;
+  ro.seed = render_.seed + frame_;
+  cv::Mat image = renderer_.render(world_.scene(), camera_, X_CB_true_, ro);
+  // The tag where the arm really holds it: the emulator's true joints, not the encoders.
+  const Eigen::VectorXd q_true = arm_.emulator()->joint_positions();
+  const Eigen::Isometry3d X_CT = X_RC_true_.inverse() * arm::fk_tool(model_, q_true) * X_GT_;
+  last_X_CT_.reset();
+  if (X_CT.translation().z() > 0) {
+    draw_tag(image, camera_, X_CT, "tag36h11", tag_id_, tag_size_m_);
+    last_X_CT_ = X_CT;
+  }
+  if (render_.noise_sigma > 0) {
+    cv::Mat noise(image.size(), CV_16SC3);
+    cv::RNG cvrng(render_.seed * 7919u + frame_);
+    cvrng.fill(noise, cv::RNG::NORMAL, 0, render_.noise_sigma);
+    cv::Mat tmp;
+    image.convertTo(tmp, CV_16SC3);
+    tmp += noise;
+    tmp.convertTo(image, CV_8UC3);
+  }
+  ++frame_;
+  return image;
+}
+
+Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
+    ArmLink& arm, FrameSource& frames, const planner::PlannerConfig& config,
+    const vision::CameraModel& camera, const RoughCamera& rough, const board::Position& position,
+    const HandEyeFlowOptions& options, std::ostream& log, const HandEyeTruth* truth) {
+  const arm::RobotModel& model = config.model;
+  const bool debug = std::getenv("CHESSARM_DEBUG_HANDEYE") != nullptr;
+  // The tag plate is held flat between the fingers, printed face away from the flange.
+  const Eigen::Isometry3d X_GT = nominal_X_GT(options);
+  // Nominal tag position: 15 cm above the board centre (nominal board pose), facing the rough
+  // camera position. The poses tolerate a rough camera pose off by centimetres and degrees:
+  // the tag is turned 12-28 deg away from facing it while a pose is accepted up to 50 deg
+  // off (a 3 cm / 3 deg error of the rough pose turns the direction to the camera by ~5 deg),
+  // its corners must project 10 % inside the image (of the rough camera), and a pose where
+  // the tag is not detected after the move is skipped and another one chosen.
   const double L = config.board.outer_size_m();
   const Eigen::Vector3d p0 = config.X_RB * Eigen::Vector3d(L / 2, L / 2, 0.15);
-  const Eigen::Vector3d p_cam = X_RC_true.translation();
+  const Eigen::Vector3d p_cam = rough.X_RC.translation();
+  const Eigen::Isometry3d X_CR_rough = rough.X_RC.inverse();
   std::mt19937 rng(options.seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  vision::Renderer renderer;
-  const Eigen::Isometry3d X_CB_true = X_RC_true.inverse() * config.X_RB;
   std::vector<HandEyeSample> samples;
   std::vector<HandEyeCorners> corners;
   Eigen::Matrix3d K;
   K << camera.fx, camera.skew, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1;
   const auto c_T = tag_corners_T(options.tag_size_m);
+  const double margin_u = 0.1 * camera.width_px, margin_v = 0.1 * camera.height_px;
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
   double sq_sum = 0, corner_max = 0;
   int corner_count = 0;
+  int unseen = 0;
   auto q = arm.q();
   if (!q) return fail(Code::kSolveFailed, "arm: " + q.error().message);
   int tries = 0;
@@ -158,15 +278,30 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     // The tag must face the camera well enough to be measured accurately.
     const Eigen::Vector3d to_cam = (p_cam - p).normalized();
     if (X_RT.linear().col(2).dot(to_cam) < std::cos(50.0 * M_PI / 180.0)) continue;
+    // ... and lie well inside the image.
+    bool in_view = true;
+    for (const Eigen::Vector3d& c : c_T) {
+      const auto uv = camera.project(X_CR_rough * X_RT * c);
+      in_view = in_view && uv && uv->x() > margin_u && uv->x() < camera.width_px - margin_u &&
+                uv->y() > margin_v && uv->y() < camera.height_px - margin_v;
+    }
+    if (!in_view) {
+      if (debug) log << "  out of the rough camera's view\n";
+      continue;
+    }
     const Eigen::Isometry3d X_RG = X_RT * X_GT.inverse();
     auto goal = arm::ik_nearest(model, X_RG, *q);
     if (!goal) {
-      if (std::getenv("CHESSARM_DEBUG_HANDEYE")) log << "  ik: " << goal.error().message << "\n";
+      if (debug) log << "  ik: " << goal.error().message << "\n";
       continue;
     }
+    // The planner's full check: collision-free in the world of `position`, time-parameterized
+    // within the joint position, velocity and acceleration limits, re-checked for limits and
+    // collisions along the sampled trajectory (planner/recovery.hpp); the driver checks the
+    // limits once more before its first byte.
     auto traj = planner::plan_joint_motion(config, position, *q, *goal);
     if (!traj) {
-      if (std::getenv("CHESSARM_DEBUG_HANDEYE")) log << "  motion: " << traj.error().message << "\n";
+      if (debug) log << "  motion: " << traj.error().message << "\n";
       continue;
     }
     if (traj->points.size() > 1) {
@@ -199,23 +334,8 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
       if (still) break;
     }
     q = *q_meas;
-    // The camera's view: the world, plus the tag where the arm really holds it.
-    vision::RenderOptions ro = render;
-    ro.noise_sigma = 0;
-    ro.seed = render.seed + samples.size();
-    cv::Mat image = renderer.render(world.scene(), camera, X_CB_true, ro);
-    const Eigen::VectorXd q_true = arm.emulator() ? arm.emulator()->joint_positions() : *q_meas;
-    const Eigen::Isometry3d X_CT_true = X_RC_true.inverse() * arm::fk_tool(model, q_true) * X_GT;
-    draw_tag(image, camera, X_CT_true, "tag36h11", options.tag_id, options.tag_size_m);
-    if (render.noise_sigma > 0) {
-      cv::Mat noise(image.size(), CV_16SC3);
-      cv::RNG cvrng(render.seed * 7919u + samples.size());
-      cvrng.fill(noise, cv::RNG::NORMAL, 0, render.noise_sigma);
-      cv::Mat tmp;
-      image.convertTo(tmp, CV_16SC3);
-      tmp += noise;
-      tmp.convertTo(image, CV_8UC3);
-    }
+    auto image = frames.grab();
+    if (!image) return fail(Code::kSolveFailed, "camera: " + image.error().message);
     auto q_after = arm.q();
     if (!q_after) return fail(Code::kSolveFailed, "arm: " + q_after.error().message);
     if ((*q_after - *q_meas).cwiseAbs().maxCoeff() >= 1e-3) {
@@ -223,21 +343,38 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
           << (*q_after - *q_meas).cwiseAbs().maxCoeff() * 180 / M_PI << " deg)\n";
       continue;
     }
-    auto seen = measure_tag(image, camera, options.tag_id, options.tag_size_m);
-    if (std::getenv("CHESSARM_DEBUG_HANDEYE")) {
-      cv::imwrite("/tmp/handeye_" + std::to_string(tries) + ".png", image);
+    auto seen = measure_tag(*image, camera, options.tag_id, options.tag_size_m);
+    if (debug) cv::imwrite("/tmp/handeye_" + std::to_string(tries) + ".png", *image);
+    if (!seen) {
+      ++unseen;
+      log << "hand-eye: tag " << options.tag_id << " not detected at pose " << tries
+          << "; choosing another (" << unseen << " unseen, " << samples.size() << " seen)\n";
+      if (unseen >= options.max_unseen && unseen > static_cast<int>(samples.size())) {
+        return fail(Code::kTagNotSeen,
+                    "the camera did not detect the calibration tag (tag36h11 id " +
+                        std::to_string(options.tag_id) + ") in " + std::to_string(unseen) +
+                        " of " + std::to_string(unseen + static_cast<int>(samples.size())) +
+                        " poses the arm reached: check that the tag plate is in the gripper, "
+                        "printed face out and uncovered, and that the rough camera pose (" +
+                        rough.source + ") is within a few cm / degrees of the camera");
+      }
+      continue;
     }
-    if (!seen) continue;
-    // What the detector measured against the truth: the true corners projected into the ideal
-    // (undistorted) image, the image the detector's corners are undistorted into.
-    for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector3d p_C = X_CT_true * c_T[static_cast<std::size_t>(k)];
-      const Eigen::Vector3d uvw = K * p_C;
-      const Eigen::Vector2d d = seen->corners_px[static_cast<std::size_t>(k)] - uvw.head<2>() / uvw.z();
-      offset_sum += d;
-      sq_sum += d.squaredNorm();
-      corner_max = std::max(corner_max, d.norm());
-      ++corner_count;
+    // What the detector measured against the truth (simulation): the true corners projected
+    // into the ideal (undistorted) image, the image the detector's corners are undistorted into.
+    const std::optional<Eigen::Isometry3d> X_CT_true =
+        truth && truth->X_CT_last ? truth->X_CT_last() : std::nullopt;
+    if (X_CT_true) {
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d p_C = *X_CT_true * c_T[static_cast<std::size_t>(k)];
+        const Eigen::Vector3d uvw = K * p_C;
+        const Eigen::Vector2d d =
+            seen->corners_px[static_cast<std::size_t>(k)] - uvw.head<2>() / uvw.z();
+        offset_sum += d;
+        sq_sum += d.squaredNorm();
+        corner_max = std::max(corner_max, d.norm());
+        ++corner_count;
+      }
     }
     // The tag sits on the tool; FK of the measured joints gives the flange.
     const Eigen::Isometry3d X_RE = arm::fk(model, 0.5 * (*q_meas + *q_after));
@@ -245,19 +382,40 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     corners.push_back({X_RE, seen->corners_px});
   }
   log << "hand-eye: measured the tag in " << samples.size() << " poses (" << tries
-      << " candidates)\n";
+      << " candidates, " << unseen << " reached but not seen)\n";
+  if (static_cast<int>(samples.size()) < options.min_poses) {
+    return fail(Code::kTooFewSamples,
+                "measured the calibration tag in only " + std::to_string(samples.size()) +
+                    " poses of " + std::to_string(tries) + " candidates (" +
+                    std::to_string(unseen) + " reached but not seen), need " +
+                    std::to_string(options.min_poses) +
+                    ": the poses around the rough camera pose (" + rough.source +
+                    ") were out of reach, in collision or not seen");
+  }
   auto sol = solve_hand_eye(samples);
   if (!sol) return Unexpected(sol.error());
   HandEyeFlowResult out;
   out.samples = static_cast<int>(samples.size());
+  out.candidates = tries;
+  out.unseen = unseen;
+  out.rough = rough;
+  out.conditioning = hand_eye_conditioning(samples);
   if (corner_count > 0) {
-    out.corners.mean_offset_px = offset_sum / corner_count;
-    out.corners.rms_px = std::sqrt(sq_sum / corner_count);
-    out.corners.max_px = corner_max;
+    TagCornerStats cs;
+    cs.mean_offset_px = offset_sum / corner_count;
+    cs.rms_px = std::sqrt(sq_sum / corner_count);
+    cs.max_px = corner_max;
+    log << "hand-eye: detected tag corners vs truth: mean offset (" << cs.mean_offset_px.x()
+        << ", " << cs.mean_offset_px.y() << ") px, RMS " << cs.rms_px << " px, max "
+        << cs.max_px << " px\n";
+    out.corners = cs;
   }
-  log << "hand-eye: detected tag corners vs truth: mean offset (" << out.corners.mean_offset_px.x()
-      << ", " << out.corners.mean_offset_px.y() << ") px, RMS " << out.corners.rms_px
-      << " px, max " << out.corners.max_px << " px\n";
+  const HandEyeConditioning& hc = out.conditioning;
+  log << "hand-eye: conditioning: flange rotations up to " << hc.max_pairwise_rotation_rad * 180 / M_PI
+      << " deg apart (RMS " << hc.rms_rotation_from_mean_rad * 180 / M_PI
+      << " deg about their mean, singular values " << hc.rotation_singular_values.x() << ", "
+      << hc.rotation_singular_values.y() << ", " << hc.rotation_singular_values.z()
+      << " rad), positions " << hc.position_spread_m * 1e3 << " mm RMS\n";
   // Refine from every closed-form solution; keep the lowest reprojection error (they normally
   // all converge to the same minimum; a poor start may not).
   std::optional<HandEyeRefinement> best;
@@ -287,7 +445,7 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     out.solutions.insert(out.solutions.begin(), s);
     out.reprojection_rms_px.insert(out.reprojection_rms_px.begin(), best->rms_px);
     int used = 0;
-    for (bool u : best->used) used += u ? 1 : 0;
+    for (bool b : best->used) used += b ? 1 : 0;
     log << "hand-eye: reprojection refinement from " << best_from << ": " << best->initial_rms_px
         << " -> " << best->rms_px << " px RMS over " << used << " of " << corners.size()
         << " poses, " << best->iterations << " iterations, 1-sigma " << best->sigma_translation_m * 1e3
@@ -298,13 +456,23 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
         << sol->front().method << "\n";
   }
   out.X_RC = out.solutions.front().X_RC;
+  {
+    const auto [dt, dr] = pose_difference(rough.X_RC, out.X_RC);
+    log << "hand-eye: rough camera pose (" << rough.source << ") was " << dt * 1e3 << " mm / "
+        << dr * 180 / M_PI << " deg from the solution\n";
+  }
   for (std::size_t i = 0; i < out.solutions.size(); ++i) {
     const HandEyeSolution& s = out.solutions[i];
-    const auto [dt, dr] = pose_difference(s.X_RC, X_RC_true);
+    const auto [ds, drs] = pose_difference(s.X_RC, out.X_RC);
     log << "  " << s.method << ": residual " << s.residual_translation_m * 1e3 << " mm / "
         << s.residual_rotation_rad * 180 / M_PI << " deg, reprojection "
-        << out.reprojection_rms_px[i] << " px; vs truth " << dt * 1e3 << " mm / "
-        << dr * 180 / M_PI << " deg\n";
+        << out.reprojection_rms_px[i] << " px, " << ds * 1e3 << " mm / " << drs * 180 / M_PI
+        << " deg from the saved";
+    if (truth) {
+      const auto [dt, dr] = pose_difference(s.X_RC, truth->X_RC);
+      log << "; vs truth " << dt * 1e3 << " mm / " << dr * 180 / M_PI << " deg";
+    }
+    log << "\n";
   }
   if (!options.out_path.empty()) {
     const HandEyeSolution& s = out.solutions.front();
@@ -314,13 +482,28 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     f.residual_translation_m = s.residual_translation_m;
     f.residual_rotation_rad = s.residual_rotation_rad;
     f.samples = out.samples;
-    const auto [dt, dr] = pose_difference(out.X_RC, X_RC_true);
-    f.truth_translation_error_m = dt;
-    f.truth_rotation_error_rad = dr;
+    if (truth) {
+      const auto [dt, dr] = pose_difference(out.X_RC, truth->X_RC);
+      f.truth_translation_error_m = dt;
+      f.truth_rotation_error_rad = dr;
+    }
     if (auto st = save_hand_eye(options.out_path, f); !st) return Unexpected(st.error());
     log << "hand-eye: saved " << options.out_path << " (" << f.method << ")\n";
   }
   return out;
+}
+
+Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
+    ArmLink& arm, sim::World& world, const planner::PlannerConfig& config,
+    const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC_true,
+    const vision::RenderOptions& render, const board::Position& position,
+    const HandEyeFlowOptions& options, std::ostream& log) {
+  HandEyeSimCamera frames(world, arm, config.model, camera, X_RC_true, config.X_RB, render,
+                          options);
+  auto rough = rough_camera_from_board(frames, camera, config.board, config.X_RB);
+  if (!rough) return Unexpected(rough.error());
+  HandEyeTruth truth{X_RC_true, [&frames] { return frames.last_X_CT_true(); }};
+  return run_hand_eye_flow(arm, frames, config, camera, *rough, position, options, log, &truth);
 }
 
 }  // namespace chessarm::app

@@ -1,16 +1,22 @@
 #pragma once
 /// The hand-eye calibration procedure (eye-to-hand, see calib/hand_eye.hpp): the arm carries
 /// a calibration AprilTag through poses chosen for good conditioning (large rotations about
-/// different axes, spread positions, tag facing the camera), each reached by a checked joint
-/// motion; the camera measures the tag; X_RC is solved by every method and the best saved.
+/// different axes, spread positions, tag facing the camera), each reached by a motion the
+/// planner has checked (joint, velocity and acceleration limits, collisions); the camera
+/// measures the tag; X_RC is solved by every method and the best saved.
 ///
-/// In simulation the camera image is the renderer's view of the world with the tag drawn at
-/// its true pose (ray-cast per pixel through the lens model), so the detector, PnP and the
-/// solvers run on images exactly as with a real camera, and the result can be compared with
-/// the simulated ground truth.
-
+/// The same code runs on hardware and in simulation: the poses are aimed at a ROUGH camera
+/// pose that hardware has too -- the nominal board pose X_RB of the planner config and the
+/// board pose X_CB the camera detects from the board's AprilTags at start-up give
+/// X_RC_rough = X_RB_nominal X_CB^-1 (or an operator's `--rough-camera`). The frames come from
+/// a FrameSource: a real camera, or in simulation HandEyeSimCamera, which renders the world
+/// and the tag where the emulated arm truly holds it (ray-cast per pixel through the lens
+/// model), so the detector, PnP and the solvers see images exactly as with a real camera. The
+/// simulation's ground truth (HandEyeTruth) only goes into the report, never into the choice
+/// of poses or the solution.
 #include <Eigen/Geometry>
 #include <array>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -23,6 +29,7 @@
 #include "chessarm/vision/camera_model.hpp"
 #include "chessarm/vision/renderer.hpp"
 #include "play/arm_link.hpp"
+#include "play/camera_source.hpp"
 #include "sim/world.hpp"
 
 namespace chessarm::app {
@@ -39,7 +46,46 @@ struct HandEyeFlowOptions {
   /// Refine the closed-form solutions by LM on the corners' reprojection error (the saved
   /// result is then "reprojection-lm"); false keeps the best closed-form method.
   bool refine = true;
+  /// Give up when the tag was not detected in this many reached poses while it was detected
+  /// in fewer (the camera does not see the tag in most poses: wrong rough camera pose, tag
+  /// missing or covered) -- a few misses are tolerated, each pose is then re-chosen.
+  int max_unseen = 8;
+  /// Fewest measured poses for a solution (below: kTooFewSamples, nothing saved).
+  int min_poses = 8;
 };
+
+/// The tag plate on the tool, nominal: held flat in the fingers, centre `tag_offset_m` beyond
+/// the TCP along z_G, printed face toward -z_G (x_T = x_G, z_T = -z_G). Used to aim the poses
+/// (and in simulation to draw the tag); the solution estimates the real X_ET.
+Eigen::Isometry3d nominal_X_GT(const HandEyeFlowOptions& options);
+
+/// The rough camera pose the poses are aimed at.
+struct RoughCamera {
+  Eigen::Isometry3d X_RC = Eigen::Isometry3d::Identity();  ///< camera in base [m]
+  std::string source;  ///< "board" (X_RB_nominal X_CB^-1) or "--rough-camera"
+  int board_tags = 0;  ///< board tags the start-up X_CB was fitted to ("board" only)
+};
+
+/// X_RC_rough = X_RB_nominal X_CB^-1 from the board tags in one frame of `frames` (the first of
+/// up to `max_frames` with >= 2 board tags). Its error is X_RB_nominal's (the board placed by
+/// hand: a few cm and degrees; a yaw error e of the board moves the camera by ~e x its
+/// distance from the board origin) plus the single-frame X_CB error (~0.3 mm / 0.05 deg here,
+/// docs/play.md). Errors: kNoBoard naming what the camera saw.
+Expected<RoughCamera, HandEyeError> rough_camera_from_board(
+    FrameSource& frames, const vision::CameraModel& camera, const board::BoardGeometry& board,
+    const Eigen::Isometry3d& X_RB_nominal, int max_frames = 5);
+
+/// How well the pose set constrains the rotation part (Tsai and Lenz 1989: the error falls
+/// with the angle between the relative motions' rotation axes and with their angles).
+struct HandEyeConditioning {
+  double max_pairwise_rotation_rad = 0;  ///< largest angle between two poses' flange rotations
+  double rms_rotation_from_mean_rad = 0; ///< RMS angle of the flange rotations about their mean
+  /// Singular values of the stacked rotation vectors log(R_E0^T R_Ei) [rad], largest first:
+  /// the smallest says how much rotation there is about the worst-covered axis.
+  Eigen::Vector3d rotation_singular_values = Eigen::Vector3d::Zero();
+  double position_spread_m = 0;  ///< RMS distance of the flange positions from their mean
+};
+HandEyeConditioning hand_eye_conditioning(const std::vector<HandEyeSample>& samples);
 
 /// What the camera measured of the calibration tag, against the simulation's truth.
 struct TagCornerStats {
@@ -59,12 +105,67 @@ struct HandEyeFlowResult {
   /// Per entry of `solutions`: RMS corner reprojection error of its X_RC, X_ET [px].
   std::vector<double> reprojection_rms_px;
   std::optional<HandEyeRefinement> refinement;  ///< empty if the refinement failed
-  TagCornerStats corners;                       ///< detected corners vs truth (simulation)
+  /// Detected corners vs truth (simulation only; empty on hardware).
+  std::optional<TagCornerStats> corners;
   int samples = 0;
+  int candidates = 0;   ///< candidate poses drawn
+  int unseen = 0;       ///< poses reached where the tag was not detected (skipped)
+  HandEyeConditioning conditioning;
+  RoughCamera rough;    ///< what the poses were aimed at
 };
 
-/// Runs the procedure in simulation (`world` and the true camera pose X_RC_true are needed to
-/// draw the images). Leaves the arm at the last pose.
+/// Simulation only, for the report: the true camera pose and the true tag pose of the last
+/// frame (HandEyeSimCamera::last_X_CT_true).
+struct HandEyeTruth {
+  Eigen::Isometry3d X_RC = Eigen::Isometry3d::Identity();
+  std::function<std::optional<Eigen::Isometry3d>()> X_CT_last;
+};
+
+/// The simulated camera during hand-eye calibration: the renderer's view of `world` from the
+/// true camera pose (noise-free), the tag drawn where the emulated arm truly holds it (FK of
+/// the emulator's true joints, X_GT), then sensor noise (sigma `render.noise_sigma`, a new
+/// seed per frame). `arm` must be simulated.
+class HandEyeSimCamera : public FrameSource {
+ public:
+  HandEyeSimCamera(const sim::World& world, ArmLink& arm, const arm::RobotModel& model,
+                   vision::CameraModel camera, const Eigen::Isometry3d& X_RC_true,
+                   const Eigen::Isometry3d& X_RB_true, vision::RenderOptions render,
+                   const HandEyeFlowOptions& options);
+  Expected<cv::Mat, FrameError> grab() override;
+  std::string describe() const override { return "simulated camera (with the hand-eye tag)"; }
+  /// The tag's true pose in the last frame (empty before the first, or if it was behind the
+  /// camera) [m].
+  std::optional<Eigen::Isometry3d> last_X_CT_true() const { return last_X_CT_; }
+
+ private:
+  const sim::World& world_;
+  ArmLink& arm_;
+  const arm::RobotModel& model_;
+  vision::CameraModel camera_;
+  Eigen::Isometry3d X_RC_true_, X_CB_true_, X_GT_;
+  vision::RenderOptions render_;
+  int tag_id_;
+  double tag_size_m_;
+  vision::Renderer renderer_;
+  unsigned frame_ = 0;
+  std::optional<Eigen::Isometry3d> last_X_CT_;
+};
+
+/// Runs the procedure: poses aimed at `rough`, frames from `frames`, every motion planned by
+/// planner::plan_joint_motion (limits + collisions in the world of `position`) before it is
+/// streamed. Each reached pose whose tag is not detected is skipped and another one chosen;
+/// kTagNotSeen when the camera did not see the tag in most poses (options.max_unseen),
+/// kTooFewSamples when fewer than options.min_poses were measured -- nothing is saved then. `truth` (simulation)
+/// adds the errors against the ground truth to the log, the result and the file. Leaves the
+/// arm at the last pose.
+Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
+    ArmLink& arm, FrameSource& frames, const planner::PlannerConfig& config,
+    const vision::CameraModel& camera, const RoughCamera& rough, const board::Position& position,
+    const HandEyeFlowOptions& options, std::ostream& log, const HandEyeTruth* truth = nullptr);
+
+/// The simulation's procedure as `chessarm play` runs it when no calibration exists: a
+/// HandEyeSimCamera, the rough camera pose from the board, the flow above with the truth for
+/// the report (config.X_RB is the true board pose of `world`).
 Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     ArmLink& arm, sim::World& world, const planner::PlannerConfig& config,
     const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC_true,
