@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <random>
+#include <string>
+#include <utility>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -39,7 +41,9 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
     board::Position pos = board::Position::start();
     uint64_t frame_seed = o.seed * 1000003 + static_cast<uint64_t>(game) * 101;
     const auto shoot = [&](const board::Position& p, int ply) {
-      const auto scene = jittered_scene(p, g, jitter, o.seed * 7777 + game * 131 + ply);
+      const uint64_t scene_seed =
+          o.seed * 7777 + static_cast<uint64_t>(game) * 131 + static_cast<uint64_t>(ply);
+      const auto scene = jittered_scene(p, g, jitter, scene_seed);
       RenderOptions r = ro;
       r.seed = ++frame_seed;
       return renderer.render(scene, o.camera, X_CB, r);
@@ -57,7 +61,7 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
     for (int ply = 1; ok && ply <= o.plies_per_game; ++ply) {
       const auto moves = pos.legal_moves();
       if (moves.empty()) break;
-      const board::Move truth = moves[static_cast<size_t>(u(rng) * moves.size()) % moves.size()];
+      const board::Move truth = moves[static_cast<size_t>(u(rng) * static_cast<double>(moves.size())) % moves.size()];
       const board::Position next = pos.play(truth);
       ++report.plies;
       std::optional<board::Move> accepted;
@@ -99,8 +103,14 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
         ok = false;
       } else {
         ++report.refused;
-        report.failures.push_back(tag + (reason.empty() ? "no move after 2 frames (" + waiting + ")" : reason) +
-                                  " [before: " + pos.to_fen() + "]");
+        std::string failure = tag;
+        if (reason.empty()) {
+          failure.append("no move after 2 frames (").append(waiting).append(")");
+        } else {
+          failure += reason;
+        }
+        failure.append(" [before: ").append(pos.to_fen()).append("]");
+        report.failures.push_back(std::move(failure));
         ok = false;
       }
       pos = next;

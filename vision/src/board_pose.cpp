@@ -248,7 +248,7 @@ cv::Mat rectify_plane(const cv::Mat& image, const CameraModel& camera,
   const int step = 8;
   const int gw = w / step + 2, gh = h / step + 2;
   std::vector<cv::Point3d> pts;
-  pts.reserve(static_cast<size_t>(gw * gh));
+  pts.reserve(static_cast<size_t>(gw) * static_cast<size_t>(gh));
   for (int gy = 0; gy < gh; ++gy) {
     for (int gx = 0; gx < gw; ++gx) {
       const double u = gx * step + 0.5, v = gy * step + 0.5;
@@ -257,9 +257,10 @@ cv::Mat rectify_plane(const cv::Mat& image, const CameraModel& camera,
   }
   const auto proj = project_B(pts, X_CB, camera);
   cv::Mat gx_map(gh, gw, CV_32FC2);
+  size_t node = 0;  // row-major, the order pts was filled in
   for (int gy = 0; gy < gh; ++gy) {
     for (int gx = 0; gx < gw; ++gx) {
-      const auto& p = proj[static_cast<size_t>(gy * gw + gx)];
+      const auto& p = proj[node++];
       gx_map.at<cv::Vec2f>(gy, gx) = {static_cast<float>(p.x), static_cast<float>(p.y)};
     }
   }
@@ -288,12 +289,11 @@ void draw_pose_overlay(cv::Mat& image, const CameraModel& camera, const BoardPos
   // grid_B holds (grid_n+1)^2 lattice points, row-major; draw its rows and columns.
   const auto g = project_B(grid_B, pose.X_CB, camera);
   const int n1 = grid_n + 1;
-  if (static_cast<int>(g.size()) == n1 * n1) {
-    for (int i = 0; i < n1; ++i) {
-      cv::line(image, g[static_cast<size_t>(i * n1)], g[static_cast<size_t>(i * n1 + grid_n)],
-               {255, 200, 0}, 1, cv::LINE_AA);
-      cv::line(image, g[static_cast<size_t>(i)], g[static_cast<size_t>(grid_n * n1 + i)],
-               {255, 200, 0}, 1, cv::LINE_AA);
+  if (grid_n >= 0 && static_cast<int>(g.size()) == n1 * n1) {
+    const auto n = static_cast<size_t>(grid_n);
+    for (size_t i = 0; i <= n; ++i) {
+      cv::line(image, g[i * (n + 1)], g[i * (n + 1) + n], {255, 200, 0}, 1, cv::LINE_AA);
+      cv::line(image, g[i], g[n * (n + 1) + i], {255, 200, 0}, 1, cv::LINE_AA);
     }
   }
   const auto ax = project_B({{0, 0, 0}, {axis_length_m, 0, 0}, {0, axis_length_m, 0},

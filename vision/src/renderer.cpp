@@ -112,21 +112,21 @@ inline cv::Vec3f sample_footprint(const cv::Mat& sat, double res, double x, doub
   const cv::Vec3d s = texture_integral(sat, x1, y1) - texture_integral(sat, x0, y1) -
                       texture_integral(sat, x1, y0) + texture_integral(sat, x0, y0);
   const double k = 1.0 / (255.0 * area);
-  return cv::Vec3f(static_cast<float>(s[0] * k), static_cast<float>(s[1] * k),
-                   static_cast<float>(s[2] * k));
+  return {static_cast<float>(s[0] * k), static_cast<float>(s[1] * k),
+          static_cast<float>(s[2] * k)};
 }
 
 struct ShadowMap {
   double x0 = 0, y0 = 0;
   cv::Mat lit;  // CV_32F, 1 = fully lit
   float at(double x, double y) const {
-    const float fx = static_cast<float>((x - x0) / kShadowRes - 0.5);
-    const float fy = static_cast<float>((y - y0) / kShadowRes - 0.5);
+    const auto fx = static_cast<float>((x - x0) / kShadowRes - 0.5);
+    const auto fy = static_cast<float>((y - y0) / kShadowRes - 0.5);
     const int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
     if (i < 0 || j < 0 || i >= lit.cols - 1 || j >= lit.rows - 1) return 1.0f;
-    const float ax = fx - i, ay = fy - j;
-    const float* r0 = lit.ptr<float>(j);
-    const float* r1 = lit.ptr<float>(j + 1);
+    const float ax = fx - static_cast<float>(i), ay = fy - static_cast<float>(j);
+    const auto* r0 = lit.ptr<float>(j);
+    const auto* r1 = lit.ptr<float>(j + 1);
     return (r0[i] * (1 - ax) + r0[i + 1] * ax) * (1 - ay) + (r1[i] * (1 - ax) + r1[i + 1] * ax) * ay;
   }
 };
@@ -273,7 +273,7 @@ struct RenderCache {
     cv::Mat tex(n, n, CV_8UC3);
     cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) {
       for (int j = r.start; j < r.end; ++j) {
-        cv::Vec3b* row = tex.ptr<cv::Vec3b>(j);
+        auto* row = tex.ptr<cv::Vec3b>(j);
         for (int i = 0; i < n; ++i) {
           cv::Vec3f acc(0, 0, 0);
           for (int s = 0; s < 4; ++s) {  // 2 x 2 supersampling inside the texel
@@ -394,7 +394,7 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
     solids.push_back(detail::make_hand(oc));
   }
   const Eigen::Vector3d L = o.light_dir_B.normalized();
-  const float I = static_cast<float>(o.light_intensity), amb = static_cast<float>(o.ambient);
+  const auto I = static_cast<float>(o.light_intensity), amb = static_cast<float>(o.ambient);
 
   // Shadow map on the surface plane z = 0.
   const double Lb = g.outer_size_m();
@@ -421,7 +421,7 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
       const int j1 = std::min(ns, static_cast<int>((y1 - shadow.y0) / kShadowRes) + 2);
       const Eigen::Vector3d d_L = s.X_LB.linear() * L;
       for (int j = j0; j < j1; ++j) {
-        float* row = shadow.lit.ptr<float>(j);
+        auto* row = shadow.lit.ptr<float>(j);
         for (int i = i0; i < i1; ++i) {
           if (row[i] == 0.0f) continue;
           const Eigen::Vector3d p(shadow.x0 + (i + 0.5) * kShadowRes,
@@ -450,6 +450,7 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
   }
 
   std::vector<PixelBox> boxes;
+  boxes.reserve(solids.size());
   for (const detail::Solid& s : solids) boxes.push_back(project_box(s.box_corners_B(), cam, X_CB));
 
   const int W = cam.width_px, H = cam.height_px;
@@ -463,7 +464,7 @@ cv::Mat Renderer::render(const SceneDescription& scene, const CameraModel& camer
   const Eigen::Matrix3f R_BC = X_BC.linear().cast<float>();
   const Eigen::Vector3d o_B = p_BC;
   const double thick = g.thickness_m;
-  const float Lz = static_cast<float>(L.z());
+  const auto Lz = static_cast<float>(L.z());
   const Eigen::Vector3f Lf = L.cast<float>();
   std::vector<Eigen::Vector3d> o_L(solids.size());
   for (size_t k = 0; k < solids.size(); ++k) o_L[k] = solids[k].X_LB * o_B;
@@ -572,14 +573,14 @@ cv::Mat render_target_plane(const CameraModel& camera_in, const Eigen::Isometry3
   const Eigen::Isometry3d X_TC = X_CT.inverse();
   const Eigen::Matrix3d R_TC = X_TC.linear();
   const Eigen::Vector3d o_T = X_TC.translation();
-  const float level = static_cast<float>((o.ambient + o.light_intensity) * kExposure);
+  const auto level = static_cast<float>((o.ambient + o.light_intensity) * kExposure);
   const int W = cam.width_px, H = cam.height_px;
   cv::Mat img(H, W, CV_32FC3);
   cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& range) {
     for (int v = range.start; v < range.end; ++v) {
-      cv::Vec3f* row = img.ptr<cv::Vec3f>(v);
+      auto* row = img.ptr<cv::Vec3f>(v);
       for (int u = 0; u < W; ++u) {
-        const cv::Vec2f r = rays[static_cast<size_t>(v) * W + u];
+        const cv::Vec2f& r = rays[static_cast<size_t>(v) * W + u];
         const Eigen::Vector3d d = R_TC * Eigen::Vector3d(r[0], r[1], 1.0);
         cv::Vec3f c = kPaperGrey;
         if (std::abs(d.z()) > 1e-12) {

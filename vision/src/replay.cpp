@@ -76,8 +76,9 @@ Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
   }
   for (const auto& p : m.promotions) {
     if (!parse_piece(p)) {
-      return fail(ReplayErrorCode::kManifest,
-                  path + ": promotions entry '" + p + "': must be q, r, b or n");
+      std::string message = path;
+      message.append(": promotions entry '").append(p).append("': must be q, r, b or n");
+      return fail(ReplayErrorCode::kManifest, std::move(message));
     }
   }
   if (!board::Position::from_fen(m.start_fen)) {
@@ -239,7 +240,7 @@ Status<ReplayError> record_game(const std::string& dir, const board::Position& s
       throw std::invalid_argument("record_game: move '" + u + "' in " +
                                   positions.back().to_fen() + ": " + mv.error().message);
     }
-    if (mv->promotion) m.promotions.push_back(std::string(1, u.back()));
+    if (mv->promotion) m.promotions.emplace_back(1, u.back());
     m.expected_uci.push_back(u);
     positions.push_back(positions.back().play(*mv));
   }
@@ -256,7 +257,8 @@ Status<ReplayError> record_game(const std::string& dir, const board::Position& s
       SceneDescription hand = scene;
       Occluder o;
       const double L = options.geometry.outer_size_m();
-      o.p_B_palm = Eigen::Vector3d(0.3 * L + 0.4 * L * ((ply * 37) % 10) / 10.0, 0.35 * L, 0.12);
+      const auto slot = static_cast<double>((ply * 37) % 10);
+      o.p_B_palm = Eigen::Vector3d(0.3 * L + 0.4 * L * slot / 10.0, 0.35 * L, 0.12);
       hand.occluder = o;
       shots.push_back(hand);
     }
@@ -270,7 +272,7 @@ Status<ReplayError> record_game(const std::string& dir, const board::Position& s
       if (!cv::imwrite((fs::path(dir) / name).string(), img, params)) {
         return fail(ReplayErrorCode::kFrame, std::string("cannot write ") + name);
       }
-      m.frames.push_back(name);
+      m.frames.emplace_back(name);
       ++frame;
     }
   }

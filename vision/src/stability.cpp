@@ -17,12 +17,14 @@ double board_motion(const cv::Mat& previous, const cv::Mat& current, const Camer
   const double L = geometry.outer_size_m();
   std::vector<cv::Point3d> outline;
   const int n = 16;  // points per side: follows lens distortion along the edges
+  outline.reserve(4 * n);
   for (int i = 0; i < n; ++i) outline.emplace_back(L * i / n, 0, 0);
   for (int i = 0; i < n; ++i) outline.emplace_back(L, L * i / n, 0);
   for (int i = 0; i < n; ++i) outline.emplace_back(L - L * i / n, L, 0);
   for (int i = 0; i < n; ++i) outline.emplace_back(0, L - L * i / n, 0);
   const auto px = project_B(outline, X_CB, camera);
   std::vector<cv::Point> poly;
+  poly.reserve(px.size());
   for (const auto& p : px) poly.emplace_back(cvRound(p.x), cvRound(p.y));
   cv::Mat mask = cv::Mat::zeros(current.size(), CV_8U);
   cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, 255);
