@@ -96,13 +96,13 @@ TEST_CASE("HandEye: conditioning: rotations about one axis leave the other two u
   }
   const app::HandEyeConditioning c1 = app::hand_eye_conditioning(one_axis);
   CHECK(c1.max_pairwise_rotation_rad == doctest::Approx(25 * kDeg));
-  CHECK(c1.rotation_singular_values.y() < 1e-9);
-  CHECK(c1.rotation_singular_values.z() < 1e-9);
+  CHECK(c1.rotation_axis_rms.y() < 1e-9);
+  CHECK(c1.rotation_axis_rms.z() < 1e-9);
   CHECK(c1.position_spread_m < 1e-12);
   const app::HandEyeConditioning c3 = app::hand_eye_conditioning(three_axes);
-  // Three orthogonal 20 deg rotations: each singular value is 20 deg.
-  CHECK(c3.rotation_singular_values.x() == doctest::Approx(20 * kDeg));
-  CHECK(c3.rotation_singular_values.z() == doctest::Approx(20 * kDeg));
+  // Three orthogonal 20 deg rotations and the reference: 20 deg / sqrt(4) about each axis.
+  CHECK(c3.rotation_axis_rms.x() == doctest::Approx(10 * kDeg));
+  CHECK(c3.rotation_axis_rms.z() == doctest::Approx(10 * kDeg));
   CHECK(c3.max_pairwise_rotation_rad > 20 * kDeg);
   CHECK(c3.position_spread_m > 0.02);
   CHECK(c3.rms_rotation_from_mean_rad > 5 * kDeg);

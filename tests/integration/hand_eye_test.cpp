@@ -1,13 +1,42 @@
 // `chessarm calibrate hand-eye` in simulation: the arm carries the tag through its poses on the
 // firmware emulator, the renderer draws what the camera sees (with the default sensor noise),
-// the real detector measures it. The result is compared with the simulation's ground truth.
+// the real detector measures it. The poses are aimed at a rough camera pose (the nominal board
+// pose and the board the camera sees, or --rough-camera), as on hardware; the result is
+// compared with the simulation's ground truth.
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <sstream>
 
 #include "cli_run.hpp"
+#include "config/app_config.hpp"
+#include "play/camera_source.hpp"
 
 namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+/// The simulated camera's true pose in the robot base (the shipped defaults).
+Eigen::Isometry3d true_X_RC() {
+  const auto cfg = chessarm::app::AppConfig::defaults();
+  return cfg.planner.X_RB * chessarm::app::sim_camera_pose(cfg).inverse();
+}
+
+/// "x,y,z,roll,pitch,yaw" [m, deg], R = Rz(yaw) Ry(pitch) Rx(roll), as --rough-camera reads.
+std::string rough_arg(const Eigen::Isometry3d& X) {
+  const Eigen::Matrix3d& R = X.linear();
+  std::ostringstream o;
+  o.precision(10);
+  o << X.translation().x() << "," << X.translation().y() << "," << X.translation().z() << ","
+    << std::atan2(R(2, 1), R(2, 2)) / kDeg << "," << std::asin(-R(2, 0)) / kDeg << ","
+    << std::atan2(R(1, 0), R(0, 0)) / kDeg;
+  return o.str();
+}
+
+}  // namespace
 
 TEST_SUITE("slow") {
 TEST_CASE("HandEye: simulated calibration meets 1 mm / 0.1 deg for X_RC and X_RB") {
@@ -19,8 +48,12 @@ TEST_CASE("HandEye: simulated calibration meets 1 mm / 0.1 deg for X_RC and X_RB
   INFO(r.out << r.err);
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
-  constexpr double kDeg = M_PI / 180;
   CHECK(j.at("best") == "reprojection-lm");
+  // The poses were aimed at the camera pose from the nominal board pose and the board seen at
+  // start-up (in simulation the nominal board pose is the true one: ~0.3 mm / 0.05 deg off).
+  CHECK(j.at("rough_camera").at("source") == "board");
+  CHECK(j.at("rough_camera").at("error").at("translation_m").get<double>() < 0.005);
+  CHECK(j.at("unseen").get<int>() == 0);
   CHECK(j.at("samples").get<int>() >= 20);
   const double rc_t = j.at("X_RC_error").at("translation_m"), rc_r = j.at("X_RC_error").at("rotation_rad");
   const double rb_t = j.at("X_RB_error").at("translation_m"), rb_r = j.at("X_RB_error").at("rotation_rad");
@@ -51,5 +84,99 @@ TEST_CASE("HandEye: simulated calibration meets 1 mm / 0.1 deg for X_RC and X_RB
   const std::string saved = cli_run::slurp(d / "hand_eye.yaml");
   CHECK(saved.find("reprojection-lm") != std::string::npos);
   CHECK(saved.find("truth_translation_error_mm") != std::string::npos);
+  // The hardware report's figures are there too: conditioning and per-pose reprojection.
+  CHECK(j.at("conditioning").at("max_pairwise_rotation_rad").get<double>() > 20 * kDeg);
+  CHECK(j.at("conditioning").at("rotation_axis_rms_rad")[2].get<double>() > 5 * kDeg);
+  CHECK(j.at("refinement").at("pose_rms_px").size() == j.at("samples").get<std::size_t>());
+}
+
+TEST_CASE("HandEye: a rough camera pose 3 cm and 3 deg off still calibrates to 1 mm / 0.1 deg") {
+  const Eigen::Isometry3d X_RC = true_X_RC();
+  Eigen::Isometry3d rough = X_RC;
+  rough.translation() += 0.03 * Eigen::Vector3d(1, -1, 1).normalized();
+  rough.linear() = Eigen::AngleAxisd(3 * kDeg, Eigen::Vector3d(1, 2, -0.5).normalized()) * X_RC.linear();
+  const fs::path d = cli_run::scratch("handeye_rough");
+  const auto r = cli_run::run(CHESSARM_EXE,
+                              {"calibrate", "hand-eye", "--json", "--speed", "3", "--seed", "1",
+                               "--rough-camera", rough_arg(rough), "--out",
+                               (d / "hand_eye.yaml").string()},
+                              d, "calibrate");
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  // The option was used: the rough pose is the one given, 30 mm / 3 deg from the truth.
+  CHECK(j.at("rough_camera").at("source") == "--rough-camera");
+  CHECK(j.at("rough_camera").at("error").at("translation_m").get<double>() ==
+        doctest::Approx(0.03).epsilon(0.01));
+  CHECK(j.at("rough_camera").at("error").at("rotation_rad").get<double>() ==
+        doctest::Approx(3 * kDeg).epsilon(0.01));
+  CHECK(j.at("samples").get<int>() >= 20);
+  CHECK(j.at("best") == "reprojection-lm");
+  CHECK(j.at("X_RC_error").at("translation_m").get<double>() <= 1e-3);
+  CHECK(j.at("X_RC_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
+}
+
+TEST_CASE("HandEye: a camera that does not see the tag in most poses fails by name, saves nothing") {
+  // An occluder hides the tag in 80 % of the frames (simulation fault): after 8 reached poses
+  // without the tag and fewer with it, the procedure stops instead of solving from a few.
+  const fs::path d = cli_run::scratch("handeye_unseen");
+  const auto r = cli_run::run(CHESSARM_EXE,
+                              {"calibrate", "hand-eye", "--json", "--speed", "3", "--sim-hide-tag",
+                               "80", "--out", (d / "hand_eye.yaml").string()},
+                              d, "calibrate");
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find("did not detect the calibration tag (tag36h11 id 100) in 8 of") !=
+        std::string::npos);
+  CHECK(r.err.find("rough camera pose (board)") != std::string::npos);
+  CHECK(r.out.empty());
+  CHECK_FALSE(fs::exists(d / "hand_eye.yaml"));
+}
+
+TEST_CASE("HandEye: a tag hidden in a quarter of the frames is re-chosen and still calibrates") {
+  const fs::path d = cli_run::scratch("handeye_some_unseen");
+  const auto r = cli_run::run(CHESSARM_EXE,
+                              {"calibrate", "hand-eye", "--json", "--speed", "3", "--sim-hide-tag",
+                               "25", "--out", (d / "hand_eye.yaml").string()},
+                              d, "calibrate");
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j.at("unseen").get<int>() >= 2);  // the re-choice was exercised
+  CHECK(j.at("samples").get<int>() == 20);
+  CHECK(j.at("X_RC_error").at("translation_m").get<double>() <= 1e-3);
+  CHECK(j.at("X_RC_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
+}
+
+// ~1.3 s per chessarm start-up on the loaded host: four of them are over the default run's budget.
+TEST_CASE("HandEye: bad --rough-camera and a half-real setup are refused before the arm moves") {
+  const fs::path d = cli_run::scratch("handeye_usage");
+  SUBCASE("five numbers") {
+    const auto r = cli_run::run(CHESSARM_EXE,
+                                {"calibrate", "hand-eye", "--rough-camera", "0.1,0.2,0.8,180,0"},
+                                d, "calibrate");
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("needs 6 numbers x,y,z [m],roll,pitch,yaw [deg]") != std::string::npos);
+  }
+  SUBCASE("not a number") {
+    const auto r = cli_run::run(CHESSARM_EXE,
+                                {"calibrate", "hand-eye", "--rough-camera", "0.1,0.2,0.8,180,0,x"},
+                                d, "calibrate");
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("'x' is not a number") != std::string::npos);
+  }
+  SUBCASE("millimetres instead of metres") {
+    const auto r = cli_run::run(CHESSARM_EXE,
+                                {"calibrate", "hand-eye", "--rough-camera", "100,200,800,180,0,0"},
+                                d, "calibrate");
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("more than 5 m from the robot base (units are metres)") != std::string::npos);
+  }
+  SUBCASE("a real camera with the simulated arm") {
+    const auto r = cli_run::run(CHESSARM_EXE, {"calibrate", "hand-eye", "--camera", "0"}, d,
+                                "calibrate");
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("the real camera cannot see the simulated arm's tag") != std::string::npos);
+  }
 }
 }  // TEST_SUITE("slow")

@@ -107,6 +107,8 @@ int run_calibrate_hand_eye(const Args& args) {
               "rough camera pose X_RC in the robot base [m, deg; R = Rz(yaw) Ry(pitch) "
               "Rx(roll)] instead of the one from the board")
       .option("noise", "SIGMA", "simulated sensor noise [grey levels]")
+      .option("sim-hide-tag", "PERCENT",
+              "simulation fault: the tag is hidden in PERCENT % of the frames (an occluder)")
       .option("seed", "N", "pose selection seed", "7")
       .option("speed", "X", "simulation speed")
       .option("board-frames", "N", "frames fitted together for the board pose X_RB", "10")
@@ -136,6 +138,11 @@ int run_calibrate_hand_eye(const Args& args) {
   if (ho.min_poses < 3 || ho.min_poses > ho.poses) {
     throw cli::UsageError("--min-poses must be in [3, --poses]");
   }
+  const double hide_percent = p.get_double("sim-hide-tag").value_or(0.0);
+  if (!(hide_percent >= 0 && hide_percent <= 100)) {
+    throw cli::UsageError("--sim-hide-tag must be in [0, 100] percent");
+  }
+  if (hide_percent > 0 && !sim) throw cli::UsageError("--sim-hide-tag is for the simulation only");
   const int board_frames = static_cast<int>(*p.get_int("board-frames"));
   if (board_frames < 1) throw cli::UsageError("--board-frames must be >= 1");
   std::optional<RoughCamera> rough_given;
@@ -173,6 +180,7 @@ int run_calibrate_hand_eye(const Args& args) {
     const Eigen::Isometry3d X_RC_true = pcfg.X_RB * X_CB_true.inverse();
     auto sc = std::make_unique<HandEyeSimCamera>(*world, **arm, pcfg.model, *cam, X_RC_true,
                                                  pcfg.X_RB, ro, ho);
+    if (hide_percent > 0) sc->hide_tag(hide_percent / 100.0, ho.seed);
     HandEyeSimCamera* scp = sc.get();
     truth = HandEyeTruth{X_RC_true, [scp] { return scp->last_X_CT_true(); }};
     frames = std::move(sc);
@@ -317,9 +325,9 @@ int run_calibrate_hand_eye(const Args& args) {
   j["X_RB"] = pose_json(X_RB_flat);
   j["conditioning"] = {{"max_pairwise_rotation_rad", hc.max_pairwise_rotation_rad},
                        {"rms_rotation_from_mean_rad", hc.rms_rotation_from_mean_rad},
-                       {"rotation_singular_values_rad",
-                        {hc.rotation_singular_values.x(), hc.rotation_singular_values.y(),
-                         hc.rotation_singular_values.z()}},
+                       {"rotation_axis_rms_rad",
+                        {hc.rotation_axis_rms.x(), hc.rotation_axis_rms.y(),
+                         hc.rotation_axis_rms.z()}},
                        {"position_spread_m", hc.position_spread_m}};
   if (r->refinement) {
     const HandEyeRefinement& f = *r->refinement;
@@ -376,8 +384,8 @@ int run_calibrate_hand_eye(const Args& args) {
   std::cout << "methods: the closed-form methods with residual < 10 mm lie within " << spread_t * 1e3
             << " mm / " << spread_r / kDeg << " deg of the saved X_RC\n"
             << "conditioning: flange rotations up to " << hc.max_pairwise_rotation_rad / kDeg
-            << " deg apart, least-covered axis " << hc.rotation_singular_values.z() / kDeg
-            << " deg (singular value), positions " << hc.position_spread_m * 1e3 << " mm RMS\n"
+            << " deg apart, least-covered axis " << hc.rotation_axis_rms.z() / kDeg
+            << " deg RMS, positions " << hc.position_spread_m * 1e3 << " mm RMS\n"
             << "board: X_RB " << j["X_RB"].dump() << " (" << view->pose.tags_used.size()
             << " tags, " << board_dets.size() << " frames, " << board_rms_px << " px)\n";
   if (truth) {

@@ -187,7 +187,8 @@ HandEyeConditioning hand_eye_conditioning(const std::vector<HandEyeSample>& samp
   }
   c.rms_rotation_from_mean_rad = std::sqrt(sq / static_cast<double>(n));
   c.position_spread_m = std::sqrt(psq / static_cast<double>(n));
-  c.rotation_singular_values = Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues().head<3>();
+  c.rotation_axis_rms =
+      Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues().head<3>() / std::sqrt(static_cast<double>(n));
   return c;
 }
 
@@ -218,7 +219,9 @@ Expected<cv::Mat, FrameError> HandEyeSimCamera::grab() {
   const Eigen::VectorXd q_true = arm_.emulator()->joint_positions();
   const Eigen::Isometry3d X_CT = X_RC_true_.inverse() * arm::fk_tool(model_, q_true) * X_GT_;
   last_X_CT_.reset();
-  if (X_CT.translation().z() > 0) {
+  const bool hidden =
+      hide_fraction_ > 0 && std::uniform_real_distribution<double>(0, 1)(hide_rng_) < hide_fraction_;
+  if (X_CT.translation().z() > 0 && !hidden) {
     draw_tag(image, camera_, X_CT, "tag36h11", tag_id_, tag_size_m_);
     last_X_CT_ = X_CT;
   }
@@ -413,9 +416,9 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
   const HandEyeConditioning& hc = out.conditioning;
   log << "hand-eye: conditioning: flange rotations up to " << hc.max_pairwise_rotation_rad * 180 / M_PI
       << " deg apart (RMS " << hc.rms_rotation_from_mean_rad * 180 / M_PI
-      << " deg about their mean, singular values " << hc.rotation_singular_values.x() << ", "
-      << hc.rotation_singular_values.y() << ", " << hc.rotation_singular_values.z()
-      << " rad), positions " << hc.position_spread_m * 1e3 << " mm RMS\n";
+      << " deg about their mean; RMS about the principal axes " << hc.rotation_axis_rms.x() * 180 / M_PI
+      << ", " << hc.rotation_axis_rms.y() * 180 / M_PI << ", "
+      << hc.rotation_axis_rms.z() * 180 / M_PI << " deg), positions " << hc.position_spread_m * 1e3 << " mm RMS\n";
   // Refine from every closed-form solution; keep the lowest reprojection error (they normally
   // all converge to the same minimum; a poor start may not).
   std::optional<HandEyeRefinement> best;

@@ -18,6 +18,7 @@
 #include <array>
 #include <functional>
 #include <optional>
+#include <random>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -80,9 +81,10 @@ Expected<RoughCamera, HandEyeError> rough_camera_from_board(
 struct HandEyeConditioning {
   double max_pairwise_rotation_rad = 0;  ///< largest angle between two poses' flange rotations
   double rms_rotation_from_mean_rad = 0; ///< RMS angle of the flange rotations about their mean
-  /// Singular values of the stacked rotation vectors log(R_E0^T R_Ei) [rad], largest first:
-  /// the smallest says how much rotation there is about the worst-covered axis.
-  Eigen::Vector3d rotation_singular_values = Eigen::Vector3d::Zero();
+  /// RMS of the rotation vectors log(R_E0^T R_Ei) along their principal axes [rad] (singular
+  /// values of the stacked vectors / sqrt(n)), largest first: the last says how much rotation
+  /// there is about the worst-covered axis (0 = all rotations about one or two axes).
+  Eigen::Vector3d rotation_axis_rms = Eigen::Vector3d::Zero();
   double position_spread_m = 0;  ///< RMS distance of the flange positions from their mean
 };
 HandEyeConditioning hand_eye_conditioning(const std::vector<HandEyeSample>& samples);
@@ -133,9 +135,15 @@ class HandEyeSimCamera : public FrameSource {
                    const HandEyeFlowOptions& options);
   Expected<cv::Mat, FrameError> grab() override;
   std::string describe() const override { return "simulated camera (with the hand-eye tag)"; }
-  /// The tag's true pose in the last frame (empty before the first, or if it was behind the
-  /// camera) [m].
+  /// The tag's true pose in the last frame (empty before the first, if it was behind the
+  /// camera or hidden) [m].
   std::optional<Eigen::Isometry3d> last_X_CT_true() const { return last_X_CT_; }
+  /// Fault injection: leave the tag out of a random `fraction` (0..1) of the frames, as an
+  /// occluder between camera and plate would (seeded, reproducible).
+  void hide_tag(double fraction, unsigned seed) {
+    hide_fraction_ = fraction;
+    hide_rng_.seed(seed);
+  }
 
  private:
   const sim::World& world_;
@@ -149,6 +157,8 @@ class HandEyeSimCamera : public FrameSource {
   vision::Renderer renderer_;
   unsigned frame_ = 0;
   std::optional<Eigen::Isometry3d> last_X_CT_;
+  double hide_fraction_ = 0;
+  std::mt19937 hide_rng_;
 };
 
 /// Runs the procedure: poses aimed at `rough`, frames from `frames`, every motion planned by
