@@ -178,7 +178,10 @@ TEST_CASE("SimClock: lockstep waits for a silent host, not for one waiting on a 
   const double s1 = emu.sim_time();
   REQUIRE(t.write("JP\n"));
   std::this_thread::sleep_for(250ms);
-  CHECK(emu.sim_time() - s1 > 0.08);  // well past the 0.03 s horizon (load slows the world)
+  // Past the 0.03 s horizon: not locked. (Not more: each wake-up advances the world by at
+  // most 2 ms of wall time, so a slow serving thread - load, ThreadSanitizer: 0.056 s in the
+  // 250 ms - slows the world.)
+  CHECK(emu.sim_time() - s1 > 0.04);
   const double q_waiting = emu.joint_positions()[1];
   CHECK(q_waiting - q_frozen > 0.05 * kDeg);
   auto jp = t.read_line(500ms);
