@@ -116,7 +116,7 @@ TEST_CASE("HandEye: a rough camera pose 3 cm and 3 deg off still calibrates to 1
   CHECK(j.at("X_RC_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
 }
 
-TEST_CASE("HandEye: a camera that does not see the tag in most poses fails by name, saves nothing") {
+TEST_CASE("HandEye: a camera that does not see the tag in most poses fails by name and saves nothing") {
   // An occluder hides the tag in 80 % of the frames (simulation fault): after 8 reached poses
   // without the tag and fewer with it, the procedure stops instead of solving from a few.
   const fs::path d = cli_run::scratch("handeye_unseen");
