@@ -50,6 +50,54 @@ TEST_CASE("Squares: black pieces on rank 1 below the play camera read black, not
   MESSAGE("black pieces on rank 1 read black: " << black_read << " of " << squares);
 }
 
+TEST_CASE("Squares: a black queen or king right below the camera reads black, not its lit crown") {
+  // The two refusals of the generated set after session 3 (seed 7 game 7, seed 2027 game 17):
+  // a black queen moved to a square 4-9 cm from the camera's nadir (0.78-0.80 m high). Seen
+  // from above, its lit, specular crown covers the whole base column and the inner rim ring
+  // (0.42 base diameters); only the body just outside the crown's radius shows black.
+  const auto cam = testing::sim_camera();
+  const board::BoardGeometry g;
+  const double L = g.outer_size_m();
+  const auto start = board::Position::start();
+  int black_read = 0, squares = 0;
+  for (const char* name : {"d3", "f4", "c4", "e5"}) {
+    const board::Square sq = board::Square::parse(name).value();
+    const board::Point3 c = g.p_BS(sq);
+    for (int seed = 0; seed < 4; ++seed) {
+      for (const board::PieceType type : {board::PieceType::kQueen, board::PieceType::kKing}) {
+        // The start position with the black queen (king) moved to `sq`.
+        SceneDescription scene = SceneDescription::from_position(start, g);
+        for (auto& p : scene.pieces) {
+          if (p.piece == board::Piece{board::Color::kBlack, type}) p.x_m = c.x, p.y_m = c.y;
+        }
+        const Eigen::Isometry3d X_CB =
+            look_at({c.x + 0.03 - 0.02 * seed, c.y - 0.05 + 0.01 * seed, 0.78 + 0.01 * seed},
+                    {L / 2, L / 2, 0});
+        RenderOptions ro;
+        ro.noise_sigma = 1 + seed;
+        ro.light_dir_B = {-0.4 + 0.25 * seed, 0.3 - 0.2 * seed, 1.0};
+        ro.light_intensity = 0.8 + 0.15 * seed;
+        ro.ambient = 0.3;
+        ro.seed = static_cast<uint64_t>(seed);
+        const auto ref = make_reference(render(SceneDescription::from_position(start, g), cam,
+                                               X_CB, ro),
+                                        cam, X_CB, g, start);
+        const auto obs = observe_squares(render(scene, cam, X_CB, ro), cam, X_CB, g, &ref);
+        const std::string square = name;
+        CAPTURE(square);
+        CAPTURE(seed);
+        CAPTURE(static_cast<int>(type));
+        CHECK(obs[sq].state == SquareState::kBlack);
+        CHECK(obs[sq].confidence >= 0.3);  // InferenceOptions::min_touched_confidence
+        ++squares;
+        black_read += obs[sq].state == SquareState::kBlack && obs[sq].confidence >= 0.3 ? 1 : 0;
+      }
+    }
+  }
+  MESSAGE("black queens/kings below the camera read black (confidence >= 0.3): " << black_read
+                                                                                 << " of " << squares);
+}
+
 TEST_CASE("Stability: a hand held still over the board is 'hand in view', the board alone is stable") {
   const auto cam = testing::sim_camera();
   const board::BoardGeometry g;

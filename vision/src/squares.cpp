@@ -31,6 +31,15 @@ constexpr double kBlackHighlight = 2.5;
 constexpr bool kRimCheck = true;
 constexpr double kRimRadius = 0.42;
 constexpr double kRimFraction = 0.4;
+// Second, outer rim ring (session 4) at half the smallest base diameter: straight below the
+// camera a black queen's or king's lit crown (radius 0.74 / 0.66 x its base radius, 10 mm)
+// covers the inner ring too; the body just outside the crown's radius still shows black.
+// Measured on the two refusals of the generated set (seed 7 game 7, seed 2027 game 17): inner
+// ring 10 of 16 and 4 of 16 black, outer ring 10 of 16 black in both.
+constexpr double kOuterRimRadius = 0.5;
+// A square read black this unsure (InferenceOptions::min_touched_confidence) also gets the rim
+// check: the lit crown makes the column's median a black/white tie.
+constexpr double kRimUnsure = 0.3;
 constexpr int kLayers = 3;
 constexpr int kPointsPerSquare = kLayers * (1 + 2 * kRingPoints);
 
@@ -600,20 +609,31 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
       });
       if (h) sampler.add_mask(i, *h);
     }
-    if (kRimCheck && o.state == SquareState::kWhite) {
+    if (kRimCheck && (o.state == SquareState::kWhite ||
+                      (o.state == SquareState::kBlack && o.confidence < kRimUnsure))) {
       // Seen from nearly above, a black piece's flat top with the light's mirror reflection
       // covers the whole base column and is a neutral grey like ivory in shadow. The rim of
       // the base (tops are narrower than bases) still shows the black wall: if most of a
-      // ring at 0.42 x the smallest base diameter reads black (40 %), the piece is black.
-      const auto rim = sampler.base_ring(i, kRimRadius * sg.min_base, 16, gain);
-      int black = 0;
-      for (const auto& c : rim) {
-        const double db = distance(c, protos.black, false, kBlackHighlight);
-        black += db < distance(c, protos.white, true) && db < distance(c, protos.empty[k], true) ? 1 : 0;
-      }
-      if (rim.size() >= 8 && black >= static_cast<int>(kRimFraction * rim.size())) {
-        o.state = SquareState::kBlack;
-        o.confidence *= static_cast<double>(black) / rim.size();
+      // ring at 0.42 x the smallest base diameter reads black (40 %), the piece is black;
+      // else the same on a ring at 0.5 x (right below the camera a queen's crown covers the
+      // inner ring). Also run on an unsure black reading (a black/white tie of the column).
+      const bool was_black = o.state == SquareState::kBlack;
+      for (const double radius : {kRimRadius, kOuterRimRadius}) {
+        const auto rim = sampler.base_ring(i, radius * sg.min_base, 16, gain);
+        int black = 0;
+        for (const auto& c : rim) {
+          const double db = distance(c, protos.black, false, kBlackHighlight);
+          black += db < distance(c, protos.white, true) && db < distance(c, protos.empty[k], true) ? 1 : 0;
+        }
+        if (rim.size() >= 8 && black >= static_cast<int>(kRimFraction * rim.size())) {
+          o.state = SquareState::kBlack;
+          const double frac = static_cast<double>(black) / rim.size();
+          // The rim's vote is the evidence now (the column was the lit top): its black
+          // fraction, scaled by visibility like the column's confidence.
+          o.confidence = std::max(was_black ? o.confidence : 0.0,
+                                  frac * std::min(1.0, s.visible[k] / 0.3));
+          break;
+        }
       }
     }
     if (o.state != SquareState::kEmpty) {
