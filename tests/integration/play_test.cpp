@@ -1,5 +1,11 @@
 // `chessarm play` end to end: the real binary with the firmware emulator on a pty, the
 // rendered camera, Stockfish on both sides. Each game is deterministic (node budgets).
+//
+// CHESSARM_TEST_SHORT=1 (the CI sanitizer step, docs/static_analysis.md): the whole game starts
+// from an endgame position the arm mates in 4 moves (8 plies) instead of from the initial
+// position (~80 plies, 12 min under ASan); the same parts run (vision, planning, streaming,
+// engine, record, result). The fault and kill -9 games are short already and do not change.
+// CHESSARM_TEST_SEED=N: another seed for the kill -9 moment (default 20261213).
 #include <doctest/doctest.h>
 #include <signal.h>
 #include <fcntl.h>
@@ -7,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -65,6 +72,19 @@ Run run(const std::vector<std::string>& args, const fs::path& log) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(log)};
 }
 
+bool short_mode() {
+  const char* v = std::getenv("CHESSARM_TEST_SHORT");
+  return v != nullptr && std::string(v) == "1";
+}
+
+// Complete (newline-terminated) journal lines: a kill can leave a torn last line.
+std::size_t journal_lines(const fs::path& game) {
+  std::ifstream in(game / "journal.jsonl", std::ios::binary);
+  std::size_t n = 0;
+  for (char c = 0; in.get(c);) n += c == '\n' ? 1 : 0;
+  return n;
+}
+
 std::vector<std::string> journal_moves(const fs::path& game) {
   std::vector<std::string> moves;
   std::ifstream in(game / "journal.jsonl");
@@ -95,6 +115,53 @@ std::vector<std::string> game_args(const fs::path& dir, std::vector<std::string>
   return a;
 }
 
+// The endgame of the short whole game (CHESSARM_TEST_SHORT=1): the person (white) has a king
+// and a pawn, the arm (black) king and queen; with the default node budgets the arm mates on
+// its 4th move (stockfish 15: h1h2 e3f4 g2g4 a1b2 h2g1 f4f3 g4g5 b2g2#), a result in 8 plies.
+constexpr const char* kShortGameFen = "8/8/8/8/8/4k3/6P1/q6K w - - 0 1";
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+int exit_code_of(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+// What the test saw of one game: when each ply reached the journal [s after the spawn].
+struct Life {
+  int exit_code = -1;
+  std::string output;
+  std::vector<double> ply_s;  ///< ply_s[i]: ply i + 1 journalled
+  double end_s = 0.0;         ///< the process exited
+};
+
+// Runs a game to its end, watching its journal every 20 ms.
+Life watch(const std::vector<std::string>& args, const fs::path& game, const fs::path& log) {
+  const auto t0 = Clock::now();
+  const pid_t pid = spawn(args, log);
+  Life life;
+  int status = 0;
+  for (;;) {
+    const pid_t w = ::waitpid(pid, &status, WNOHANG);
+    const double t = seconds_since(t0);
+    while (journal_lines(game) > life.ply_s.size()) life.ply_s.push_back(t);
+    if (w == pid) {
+      life.end_s = t;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  life.exit_code = exit_code_of(status);
+  life.output = slurp(log);
+  return life;
+}
+
+unsigned kill_seed() {
+  const char* v = std::getenv("CHESSARM_TEST_SEED");
+  return v != nullptr ? static_cast<unsigned>(std::strtoul(v, nullptr, 10)) : 20261213U;
+}
+
 // The PGN on disk re-reads to exactly the journal's moves.
 void check_record(const fs::path& game) {
   const auto moves = journal_moves(game);
@@ -112,12 +179,18 @@ void check_record(const fs::path& game) {
 
 TEST_CASE("Play: a whole simulated game reaches a result with a complete record") {
   const fs::path d = scratch("full");
-  const Run r = run(game_args(d, {"--max-plies", "300"}), d / "log.txt");
+  std::vector<std::string> extra = {"--max-plies", "300"};
+  if (short_mode()) extra.insert(extra.end(), {"--fen", kShortGameFen});
+  const Run r = run(game_args(d, extra), d / "log.txt");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK(r.output.find("game over:") != std::string::npos);
   const auto setup = nlohmann::json::parse(slurp(d / "game" / "game.json"));
   CHECK(setup.contains("result"));
+  if (short_mode()) {
+    CHECK(setup["start_fen"] == kShortGameFen);
+    CHECK(setup["result"] == "0-1");  // the arm's queen mates; a draw would be a wrong game
+  }
   check_record(d / "game");
   const std::string pgn = slurp(d / "game" / "game.pgn");
   CHECK(pgn.find("[Result \"" + setup["result"].get<std::string>() + "\"]") != std::string::npos);
@@ -138,27 +211,76 @@ TEST_CASE("Play: engine crash, serial garble, a covered tag and a knocked-over p
   check_record(d / "game");
 }
 
+// The kill moment is random (seeded) within the observed life of the game, so it does not
+// depend on how fast this build runs (a sanitized binary is several times slower): a ply
+// k in [0, 10) and a fraction f in [0, 1); the game is killed once k plies are journalled, f
+// times the reference game's duration of ply k + 1 later: during start-up (k = 0, before the
+// record exists), between plies, while the engine thinks, mid-move or while the record is
+// written. Killed before the record existed, --resume must say so (exit 1, "no game record")
+// and a new game in the same folder must play the same game; otherwise --resume finishes it.
 TEST_CASE("Play: killed with SIGKILL at a random moment, --resume finishes the same game") {
   const fs::path ref = scratch("reference");
-  const Run a = run(game_args(ref, {"--max-plies", "10"}), ref / "log.txt");
-  INFO(a.output);
-  REQUIRE(a.exit_code == 5);
+  const Life a = watch(game_args(ref, {"--max-plies", "10"}), ref / "game", ref / "log.txt");
+  REQUIRE_MESSAGE(a.exit_code == 5, a.output);
   const auto want = journal_moves(ref / "game");
   REQUIRE(want.size() == 10);
+  REQUIRE(a.ply_s.size() == 10);
 
-  const fs::path d = scratch("killed");
-  std::mt19937 rng(20261213);
-  const int delay_ms = std::uniform_int_distribution<int>(6000, 20000)(rng);
-  const pid_t pid = spawn(game_args(d, {"--max-plies", "10"}), d / "log1.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  const auto before = journal_moves(d / "game");
-  INFO("killed after " << delay_ms << " ms with " << before.size() << " plies recorded");
-  const Run b = run(game_args(d, {"--max-plies", "10", "--resume"}), d / "log2.txt");
-  INFO(b.output);
-  REQUIRE(b.exit_code == 5);
-  CHECK(journal_moves(d / "game") == want);
-  check_record(d / "game");
+  std::mt19937 rng(kill_seed());
+  bool killed = false;
+  // A run faster than the reference can finish before a late kill: that attempt is checked as a
+  // whole game and another moment drawn (at most 3 attempts).
+  for (int attempt = 1; attempt <= 3 && !killed; ++attempt) {
+    const int k = std::uniform_int_distribution<int>(0, 9)(rng);
+    const double f = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    const double ply_s = k == 0 ? a.ply_s[0] : a.ply_s[static_cast<std::size_t>(k)] -
+                                                   a.ply_s[static_cast<std::size_t>(k) - 1];
+    const auto delay = std::chrono::duration<double>(f * ply_s);
+    const fs::path d = scratch("killed" + std::to_string(attempt));
+    const fs::path game = d / "game";
+    const auto t0 = Clock::now();
+    const pid_t pid = spawn(game_args(d, {"--max-plies", "10"}), d / "log1.txt");
+    int status = 0;
+    bool exited = false;
+    while (journal_lines(game) < static_cast<std::size_t>(k)) {
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        exited = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!exited) {
+      std::this_thread::sleep_for(delay);
+      exited = ::waitpid(pid, &status, WNOHANG) == pid;
+    }
+    const std::string moment = "ply " + std::to_string(k + 1) + " + " +
+                               std::to_string(f * ply_s).substr(0, 5) + " s (" +
+                               std::to_string(seconds_since(t0)).substr(0, 5) + " s after the start)";
+    if (exited) {
+      MESSAGE("attempt " << attempt << ": the game ended before the kill at " << moment);
+      REQUIRE_MESSAGE(exit_code_of(status) == 5, slurp(d / "log1.txt"));
+      CHECK(journal_moves(game) == want);
+      continue;
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    killed = true;
+    const bool record = fs::exists(game / "game.json") && fs::exists(game / "journal.jsonl");
+    const std::string when = "killed at " + moment + " with " + std::to_string(journal_lines(game)) +
+                             " plies recorded" + (record ? "" : ", before the record existed");
+    MESSAGE(when);
+    INFO(when);
+    const Run b = run(game_args(d, {"--max-plies", "10", "--resume"}), d / "log2.txt");
+    if (!record) {
+      REQUIRE_MESSAGE(b.exit_code == 1, b.output);
+      CHECK_MESSAGE(b.output.find("no game record in " + game.string()) != std::string::npos, b.output);
+      const Run c = run(game_args(d, {"--max-plies", "10"}), d / "log3.txt");
+      REQUIRE_MESSAGE(c.exit_code == 5, c.output);
+    } else {
+      REQUIRE_MESSAGE(b.exit_code == 5, b.output);
+    }
+    CHECK(journal_moves(game) == want);
+    check_record(game);
+  }
+  REQUIRE(killed);
 }
