@@ -119,15 +119,46 @@ TEST_CASE("calibrate camera CLI: ChArUco pattern errors and --print-pattern misu
   CHECK_THROWS_WITH(run(run_calibrate, {"camera", "--images", "/nonexistent", "--pattern",
                                         chessarm::test::kCharuco, "--min-corners", "3"}),
                     "--min-corners 3: must be in 4..100000 (a view's homography needs 4 points)");
-  CHECK_THROWS_WITH(run(run_render, {"--target", chessarm::test::kCharuco, "--out-dir", "/tmp/x"}),
-                    "--target charuco:7x5:0.04:0.03: only chessboard targets are rendered as a set "
-                    "(print a ChArUco board with `calibrate camera --pattern charuco:... "
-                    "--print-pattern FILE.png`)");
+  CHECK_THROWS_WITH(run(run_render, {"--target", chessarm::test::kCharuco, "--views", "0", "--out-dir", "/tmp/x"}),
+                    "--views 0: must be in 1..200");
   const auto dir = scratch("empty");
   cv::imwrite((dir / "grey.png").string(), cv::Mat(120, 160, CV_8UC3, cv::Scalar(90, 90, 90)));
   const Run none = run(run_calibrate, {"camera", "--images", dir.string(), "--pattern", chessarm::test::kCharuco});
   CHECK(none.rc == 1);
   CHECK(none.err == "error: calibrate camera: ChArUco 7x5 found in 0 of 1 images; need at least 3 "
                     "(grey.png: no DICT_5X5_100 markers of the ChArUco 7x5 board found)\n");
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("render --target charuco: the rendered set calibrates with calibrate camera --pattern charuco") {
+  const auto dir = scratch("render_set");
+  const auto sim = vision::CameraModel::load(kSimCamera);
+  REQUIRE(sim.has_value());
+  const vision::CameraModel cam = sim->scaled(0.5);  // 640 x 360: a cheap render
+  const std::string truth_yaml = (dir / "truth.yaml").string();
+  REQUIRE(cam.save(truth_yaml).has_value());
+  const auto views = dir / "views";
+  const Run r = run(run_render, {"--target", chessarm::test::kCharuco, "--camera", truth_yaml,
+                                 "--views", "10", "--out-dir", views.string(), "--noise", "1",
+                                 "--supersample", "2", "--json"});
+  REQUIRE_MESSAGE(r.rc == 0, r.err);
+  CHECK(nlohmann::json::parse(r.out)["views"].size() == 10);
+  REQUIRE(std::filesystem::exists(views / "view09.png"));
+  const std::string yaml = (dir / "cam.yaml").string();
+  const Run c = run(run_calibrate, {"camera", "--images", views.string(), "--pattern",
+                                    chessarm::test::kCharuco, "--out", yaml, "--json"});
+  REQUIRE_MESSAGE(c.rc == 0, c.err);
+  const auto j = nlohmann::json::parse(c.out);
+  MESSAGE("render --target charuco: 10 views, fx ", j["fx"].get<double>(), " (truth ", cam.fx,
+          "), cx ", j["cx"].get<double>(), " (", cam.cx, "), cy ", j["cy"].get<double>(), " (", cam.cy,
+          "), rms ", j["rms_px"].get<double>(), " px");
+  CHECK(j["used_views"] == 10);
+  // The whole board is in view: (nearly) all 6 x 4 corners found in every view.
+  for (const auto& v : j["views"]) CHECK(v["points"].get<int>() >= 20);
+  CHECK(std::abs(j["fx"].get<double>() - cam.fx) < cam.fx * 0.01);
+  CHECK(std::abs(j["fy"].get<double>() - cam.fy) < cam.fy * 0.01);
+  CHECK(std::abs(j["cx"].get<double>() - cam.cx) < 3.0);
+  CHECK(std::abs(j["cy"].get<double>() - cam.cy) < 3.0);
+  CHECK(j["rms_px"].get<double>() < 0.3);
   std::filesystem::remove_all(dir);
 }

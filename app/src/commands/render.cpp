@@ -77,7 +77,7 @@ int run_render(const Args& args) {
   cli::ArgParser p("render",
                    "draw the simulated camera's image of a position: board, AprilTags, pieces as "
                    "3-D solids, lighting, shadows, lens distortion, noise (deterministic for a "
-                   "seed); or, with --target, a calibration set of a printed chessboard");
+                   "seed); or, with --target, a calibration set of a printed chessboard or ChArUco board");
   p.list("fen", "FEN", "position (default: the initial position)")
       .option("camera", "CAM.yaml", "camera intrinsics (OpenCV FileStorage YAML)", kDefaultCamera)
       .option("out", "IMG.png", "output image (required unless --target)")
@@ -102,7 +102,8 @@ int run_render(const Args& args) {
                 "knock the piece on SQ over, its top pointing YAW_DEG from +x_B (default 0)")
       .repeated("add", "P:X,Y", "add piece P (FEN letter) standing at (X, Y) in B [m]")
       .option("target", "PATTERN",
-              "render a calibration set of a printed target instead (chessboard:COLSxROWS:SQ_M)")
+              "render a calibration set of a printed target instead (chessboard:COLSxROWS:SQ_M or "
+              "charuco:SQUARESXxSQUARESY:SQ_M:MARKER_M[:DICT], the patterns of calibrate camera)")
       .option("views", "N", "number of calibration views with --target", "15")
       .option("out-dir", "DIR", "directory for the calibration views (view00.png ...)")
       .flag("json", "print a JSON summary");
@@ -147,12 +148,6 @@ int run_render(const Args& args) {
       std::fprintf(stderr, "error: render: %s\n", pattern.error().message.c_str());
       return 2;
     }
-    if (pattern->kind != vision::PatternKind::kChessboard) {
-      throw cli::UsageError("--target " + *p.get("target") +
-                            ": only chessboard targets are rendered as a set (print a ChArUco "
-                            "board with `calibrate camera --pattern charuco:... --print-pattern "
-                            "FILE.png`)");
-    }
     if (!p.has("out-dir")) throw cli::UsageError("--target needs --out-dir DIR");
     const long long n = *p.get_int("views");
     if (n < 1 || n > 200) throw cli::UsageError("--views " + std::to_string(n) + ": must be in 1..200");
@@ -163,7 +158,21 @@ int run_render(const Args& args) {
       std::fprintf(stderr, "error: render: cannot create %s: %s\n", dir.c_str(), ec.message().c_str());
       return 1;
     }
-    const vision::ChessboardTarget target{pattern->cols, pattern->rows, pattern->square_m};
+    const bool charuco = pattern->kind == vision::PatternKind::kCharuco;
+    // A ChArUco board of COLS x ROWS squares has the paper of a chessboard target of
+    // (COLS-1) x (ROWS-1) inner corners (the squares plus a one-square margin), so the same
+    // view poses fit it. Its texture is OpenCV's drawing of the board (the real marker bits),
+    // kCharucoPx texels per square: with the board over 40-75 % of a 1280 px wide image that
+    // is ~2-3.5 texels per image pixel, so the bilinear texture lookup does not blur it.
+    constexpr int kCharucoPx = 200;
+    const vision::ChessboardTarget target =
+        charuco ? vision::ChessboardTarget{pattern->cols - 1, pattern->rows - 1, pattern->square_m}
+                : vision::ChessboardTarget{pattern->cols, pattern->rows, pattern->square_m};
+    vision::PlanarTarget printed;
+    if (charuco) {
+      printed = {vision::charuco_board_image(*pattern, kCharucoPx), pattern->square_m / kCharucoPx,
+                 pattern->square_m};
+    }
     const auto poses = vision::calibration_views(target, *cam, static_cast<int>(n), o.seed);
     nlohmann::json files = nlohmann::json::array();
     for (size_t i = 0; i < poses.size(); ++i) {
@@ -172,9 +181,14 @@ int run_render(const Args& args) {
       char name[32];
       std::snprintf(name, sizeof name, "view%02zu.png", i);
       const std::string path = (std::filesystem::path(dir) / name).string();
-      if (int rc = write_image(path, vision::render_chessboard_target(target, *cam, poses[i], vo))) {
-        return rc;
-      }
+      // The chessboard target's frame T is at its first inner corner, the printed ChArUco
+      // image's at its top-left board corner, one square up and left of it.
+      const cv::Mat img =
+          charuco ? vision::render_planar_target(
+                        printed, *cam,
+                        poses[i] * Eigen::Translation3d(-pattern->square_m, -pattern->square_m, 0.0), vo)
+                  : vision::render_chessboard_target(target, *cam, poses[i], vo);
+      if (int rc = write_image(path, img)) return rc;
       files.push_back(path);
     }
     if (p.has("json")) {
