@@ -50,7 +50,7 @@ void fill_residuals(const std::vector<HandEyeSample>& samples, HandEyeSolution& 
     t_sum += X.translation();
     R_sum += X.linear();
   }
-  const double n = static_cast<double>(samples.size());
+  const auto n = static_cast<double>(samples.size());
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_sum / n, Eigen::ComputeFullU | Eigen::ComputeFullV);
   s.X_ET.linear() = svd.matrixU() * svd.matrixV().transpose();
   s.X_ET.translation() = t_sum / n;

@@ -34,7 +34,7 @@ int run_firmware_sim(const Args& args) {
       .option("nano", "SKETCH", "gripper Nano sketch: ros or official", "ros")
       .flag("no-gripper", "do not emulate the Nano")
       .option("exit-after-s", "S", "stop serving after S wall seconds (default: never)")
-      .flag("json", "print {\"device\", \"gripper_device\", \"protocol\", \"model\"} as JSON");
+      .flag("json", R"(print {"device", "gripper_device", "protocol", "model"} as JSON)");
   p.parse(args);
 
   drv::EmulatorOptions eo;

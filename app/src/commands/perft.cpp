@@ -21,7 +21,7 @@ int run_perft(const Args& args) {
             "start position (default: the initial position); quote it or give "
             "its six fields as separate words")
       .flag("divide", "one line 'move: count' per root move (UCI), then the total")
-      .flag("json", "print {\"fen\", \"depth\", \"nodes\", \"seconds\", \"divide\"} as JSON");
+      .flag("json", R"(print {"fen", "depth", "nodes", "seconds", "divide"} as JSON)");
   p.parse(args);
 
   const std::string depth_text = *p.get("DEPTH");

@@ -115,7 +115,7 @@ int get_pose(const cli::ArgParser& p, const Common& c, const cv::Mat& img,
       return 2;
     }
     std::array<cv::Point2d, 4> px;
-    for (int k = 0; k < 4; ++k) {
+    for (size_t k = 0; k < px.size(); ++k) {
       try {
         px[k] = {std::stod(parts[2 * k]), std::stod(parts[2 * k + 1])};
       } catch (const std::exception&) {

@@ -18,7 +18,10 @@ Eigen::Isometry3d sim_camera_pose(const AppConfig& config) {
 
 SimCamera::SimCamera(const sim::World& world, vision::CameraModel camera,
                      Eigen::Isometry3d X_CB_true, vision::RenderOptions options)
-    : world_(world), camera_(std::move(camera)), X_CB_(X_CB_true), options_(options) {}
+    : world_(world),
+      camera_(std::move(camera)),
+      X_CB_(std::move(X_CB_true)),
+      options_(std::move(options)) {}
 
 Expected<cv::Mat, FrameError> SimCamera::grab() {
   vision::RenderOptions o = options_;

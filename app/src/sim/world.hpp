@@ -14,6 +14,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "chessarm/arm/robot_model.hpp"
@@ -66,7 +67,7 @@ class World {
   /// Removes the piece standing within `radius_m` of (x, y) in B; false if none.
   bool remove_near(double x_B, double y_B, double radius_m);
 
-  void set_occluder(std::optional<vision::Occluder> occluder) { occluder_ = occluder; }
+  void set_occluder(std::optional<vision::Occluder> occluder) { occluder_ = std::move(occluder); }
   bool hand_in_view() const { return occluder_.has_value(); }
   /// Where the person's hand would be while moving a piece on `square` (for the camera).
   vision::Occluder hand_over(board::Square square) const;

@@ -278,7 +278,7 @@ class Runner {
                                   "--quiet"};
     for (const auto& f : g.faults) {
       if (f.kind == "kill") continue;
-      a.push_back("--inject");
+      a.emplace_back("--inject");
       a.push_back(f.kind + "@" + std::to_string(f.ply));
     }
     return a;
@@ -330,7 +330,7 @@ class Runner {
         std::ofstream(log, std::ios::app) << "\n=== soak: kill -9 of the process group after "
                                           << plies_at_kill << " plies; --resume ===\n";
         std::vector<std::string> resume = args;
-        resume.push_back("--resume");
+        resume.emplace_back("--resume");
         pid = spawn_group(exe_, resume, log);
         groups.push_back(pid);
         for (;;) {
@@ -359,7 +359,7 @@ class Runner {
                                " s (killed)");
     } else if (rc == -2) {
       kill_group(pid);
-      run.violations.push_back("lost track of the game process (waitpid failed; group killed)");
+      run.violations.emplace_back("lost track of the game process (waitpid failed; group killed)");
     }
     run.exit_code = rc;
     run.wall_s = since(t0);
