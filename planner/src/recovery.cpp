@@ -3,6 +3,7 @@
 #include "chessarm/planner/recovery.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "chessarm/arm/kinematics.hpp"
@@ -59,15 +60,24 @@ Expected<arm::JointTrajectory, PlanError> transit(const PlannerConfig& config, S
 
 }  // namespace
 
-Expected<arm::JointTrajectory, PlanError> plan_joint_motion(const PlannerConfig& config,
-                                                            const board::Position& position,
-                                                            const Eigen::VectorXd& q0,
-                                                            const Eigen::VectorXd& q1) {
+Expected<arm::JointTrajectory, PlanError> plan_joint_motion(
+    const PlannerConfig& config, const board::Position& position, const Eigen::VectorXd& q0,
+    const Eigen::VectorXd& q1, const std::optional<HeldTool>& tool) {
   const int n = config.model.dof();
   if (q0.size() != n || q1.size() != n) {
     return fail(Code::kBadInput, "joint vectors must have " + std::to_string(n) + " entries");
   }
+  if (tool && !(std::isfinite(tool->radius_m) && tool->radius_m > 0 &&
+                std::isfinite(tool->z_top_G) && std::isfinite(tool->z_bottom_G) &&
+                tool->z_bottom_G > tool->z_top_G)) {
+    return fail(Code::kBadInput, "held tool '" + tool->name +
+                                     "': needs a finite radius > 0 and z_bottom_G > z_top_G");
+  }
   SceneState s = build(config, position);
+  if (tool) {
+    s.scene.attach(tool->name, tool->radius_m, tool->z_top_G, tool->z_bottom_G,
+                   /*may_touch_supports=*/false);
+  }
   if ((q1 - q0).cwiseAbs().maxCoeff() < 1e-9) {
     arm::JointTrajectory still;
     still.points.push_back({0.0, q0, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)});

@@ -286,6 +286,7 @@ struct CollisionScene::Impl {
   arm::RobotModel model;
   std::vector<Body> bodies;  // robot; the held piece, when attached, is the last entry
   bool holding = false;
+  bool held_touches_supports = true;  // the held body may rest on support surfaces
   std::vector<std::pair<int, Object>> objects;  // sorted by id (ids only grow)
   int next_id = 0;
   double opening = 0.02;
@@ -344,7 +345,7 @@ struct CollisionScene::Impl {
   bool world_pair_allowed(std::size_t i, const Object& o, int id) const {
     const Body& b = bodies[i];
     if (b.spec.frame == BodyFrame::kBase) return true;  // static vs static
-    if (is_held(i)) return o.spec.support;
+    if (is_held(i)) return held_touches_supports && o.spec.support;
     if (is_gripper(b) && allowed.count(id) != 0) return true;
     return false;
   }
@@ -409,8 +410,9 @@ void CollisionScene::set_finger_opening(double opening_m) { impl_->opening = ope
 double CollisionScene::finger_opening() const { return impl_->opening; }
 
 void CollisionScene::attach(const std::string& name, double radius_m, double z_top_G,
-                            double z_bottom_G) {
+                            double z_bottom_G, bool may_touch_supports) {
   detach();
+  impl_->held_touches_supports = may_touch_supports;
   RobotBody held;
   held.name = name;
   held.frame = BodyFrame::kTool;

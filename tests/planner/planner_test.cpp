@@ -8,6 +8,7 @@
 
 #include "chessarm/arm/kinematics.hpp"
 #include "chessarm/board/notation.hpp"
+#include "chessarm/planner/recovery.hpp"
 
 using namespace chessarm;
 using planner::PlanErrorCode;
@@ -302,5 +303,96 @@ TEST_SUITE("slow") {
                           kPromotion, kPromotionBlack}) {
       every_legal_move(cfg(), fen(f));
     }
+  }
+}
+
+namespace {
+
+// TCP pointing straight down at `height_m` above the surface of square `square`.
+Eigen::VectorXd top_down_at(int square, double height_m) {
+  const auto p_B = cfg().board.p_BS(board::Square(square));
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  X.translation() = cfg().X_RB * Eigen::Vector3d(p_B.x, p_B.y, height_m);
+  auto q = arm::ik_nearest(cfg().model, X, home());
+  REQUIRE_MESSAGE(q.has_value(), board::Square(square).to_string());
+  return *q;
+}
+
+}  // namespace
+
+TEST_CASE("Planner: a joint motion with a held tool plate treats the plate as part of the arm") {
+  // A 120 mm square plate 0..30 mm beyond the TCP: its circumscribed cylinder.
+  const planner::HeldTool plate{"tag plate", 0.120 / std::sqrt(2.0), 0.0, 0.03};
+  SUBCASE("a goal whose plate overlaps pieces is refused, the bare gripper's is not") {
+    // Over e4 (empty), 45 mm up: the plate (z 15..45 mm) reaches the rank-2 pawns (80 mm away,
+    // 35 mm tall); the fingers end 10 mm above their tops.
+    const auto p = fen(kStart);
+    const Eigen::VectorXd goal = top_down_at(28, 0.045);
+    auto bare = planner::plan_joint_motion(cfg(), p, home(), goal);
+    CHECK_MESSAGE(bare.has_value(), (bare ? "" : bare.error().message));
+    auto held = planner::plan_joint_motion(cfg(), p, home(), goal, plate);
+    REQUIRE_FALSE(held.has_value());
+    CHECK(held.error().code == PlanErrorCode::kNoPath);
+    CHECK(held.error().message.find("tag plate touches") != std::string::npos);
+    MESSAGE(held.error().message);
+    auto start = planner::plan_joint_motion(cfg(), p, goal, home(), plate);
+    REQUIRE_FALSE(start.has_value());
+    CHECK(start.error().code == PlanErrorCode::kStartInCollision);
+  }
+  SUBCASE("the plate may not touch the board (it is no piece being put down)") {
+    const auto p = fen("4k3/8/8/8/8/8/8/4K3 w - - 0 1");
+    const Eigen::VectorXd goal = top_down_at(28, 0.025);  // plate z -5..25 mm
+    auto bare = planner::plan_joint_motion(cfg(), p, home(), goal);
+    CHECK_MESSAGE(bare.has_value(), (bare ? "" : bare.error().message));
+    auto held = planner::plan_joint_motion(cfg(), p, home(), goal, plate);
+    REQUIRE_FALSE(held.has_value());
+    CHECK(held.error().message.find("tag plate touches board") != std::string::npos);
+    MESSAGE(held.error().message);
+  }
+  SUBCASE("a motion whose straight line sweeps the plate through a piece goes around it") {
+    // A rook (40 mm tall) on e4; from b4 to h4 at 60 mm: the fingers pass 20 mm above the
+    // rook, the plate (z 30..60 mm) would go through it.
+    const auto p = fen("7k/8/8/8/4R3/8/8/K7 w - - 0 1");
+    const Eigen::VectorXd q0 = top_down_at(25, 0.06), q1 = top_down_at(31, 0.06);
+    const auto e4 = cfg().board.p_BS(board::Square(28));
+    const Eigen::Vector3d rook = cfg().X_RB * Eigen::Vector3d(e4.x, e4.y, 0.0);
+    const double rook_top = rook.z() + cfg().board.piece(board::PieceType::kRook).height_m;
+    const double rook_r = 0.5 * cfg().board.piece(board::PieceType::kRook).base_diameter_m;
+    // True if a point of the plate's cylinder at q (sampled on its faces every 5 mm / 10 deg)
+    // lies inside the rook's cylinder.
+    auto plate_hits_rook = [&](const Eigen::VectorXd& q) {
+      const Eigen::Isometry3d X = arm::fk_tool(cfg().model, q);
+      for (double z : {plate.z_top_G, 0.5 * (plate.z_top_G + plate.z_bottom_G), plate.z_bottom_G}) {
+        for (double r = 0; r <= plate.radius_m + 1e-9; r += 0.005) {
+          for (int k = 0; k < 36; ++k) {
+            const double a = k * std::numbers::pi / 18;
+            const Eigen::Vector3d p_R = X * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z);
+            if ((p_R.head<2>() - rook.head<2>()).norm() < rook_r && p_R.z() > rook.z() &&
+                p_R.z() < rook_top) {
+              return true;
+            }
+          }
+        }
+      }
+      return false;
+    };
+    bool straight_hits = false;
+    for (int i = 0; i <= 100; ++i) straight_hits |= plate_hits_rook(q0 + (q1 - q0) * (i / 100.0));
+    REQUIRE(straight_hits);  // the case is meaningful: a straight joint line would collide
+    auto bare = planner::plan_joint_motion(cfg(), p, q0, q1);
+    CHECK_MESSAGE(bare.has_value(), (bare ? "" : bare.error().message));
+    auto held = planner::plan_joint_motion(cfg(), p, q0, q1, plate);
+    REQUIRE_MESSAGE(held.has_value(), held.error().message);
+    int hits = 0;
+    for (const auto& pt : held->points) hits += plate_hits_rook(pt.q) ? 1 : 0;
+    CHECK(hits == 0);
+  }
+  SUBCASE("a malformed tool is bad input") {
+    planner::HeldTool bad = plate;
+    bad.z_bottom_G = -0.01;
+    auto r = planner::plan_joint_motion(cfg(), fen(kStart), home(), top_down_at(28, 0.1), bad);
+    REQUIRE_FALSE(r.has_value());
+    CHECK(r.error().code == PlanErrorCode::kBadInput);
   }
 }

@@ -5,18 +5,33 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
+#include <string>
 
 #include "chessarm/planner/planner.hpp"
 
 namespace chessarm::planner {
 
-/// Collision-free, time-parameterized joint motion q0 -> q1 [rad] with the empty, open
-/// gripper in the world of `position` (pieces on their squares, tray and reserve as in
-/// `config`). Errors: kStartInCollision, kNoPath, kBadInput (limits).
-Expected<arm::JointTrajectory, PlanError> plan_joint_motion(const PlannerConfig& config,
-                                                            const board::Position& position,
-                                                            const Eigen::VectorXd& q0,
-                                                            const Eigen::VectorXd& q1);
+/// A rigid tool held in the gripper (e.g. the hand-eye calibration plate), modelled by a
+/// conservative cylinder about the tool axis z_G from z_G = `z_top_G` to `z_bottom_G` [m]
+/// (z_G points down the tool axis from the TCP), radius `radius_m` [m] (a square plate of
+/// side a lying in the x_G-y_G plane: a / sqrt(2), its circumscribed circle). It may touch
+/// the fingers and palm that hold it; every other contact -- pieces, board, table, tray,
+/// the arm's links -- is a collision.
+struct HeldTool {
+  std::string name = "held tool";
+  double radius_m = 0.0;
+  double z_top_G = 0.0;
+  double z_bottom_G = 0.0;
+};
+
+/// Collision-free, time-parameterized joint motion q0 -> q1 [rad] with the open gripper,
+/// empty or holding `tool`, in the world of `position` (pieces on their squares, tray and
+/// reserve as in `config`). Errors: kStartInCollision, kNoPath, kBadInput (limits, a tool
+/// with a non-positive or non-finite size).
+Expected<arm::JointTrajectory, PlanError> plan_joint_motion(
+    const PlannerConfig& config, const board::Position& position, const Eigen::VectorXd& q0,
+    const Eigen::VectorXd& q1, const std::optional<HeldTool>& tool = std::nullopt);
 
 /// The rest of `plan` after its steps [0, next_step) were executed and the arm stopped at
 /// q_now: a collision-free motion from q_now to where step `next_step` starts (with the

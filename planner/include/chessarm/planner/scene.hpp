@@ -125,8 +125,11 @@ class CollisionScene {
   void set_finger_opening(double opening_m);
   double finger_opening() const;
   /// Attaches a piece to the tool frame: a cylinder of `radius`, from z_G = z_top to z_bottom
-  /// (z_G points down the tool axis). Contacts with the fingers and the palm are allowed.
-  void attach(const std::string& name, double radius_m, double z_top_G, double z_bottom_G);
+  /// (z_G points down the tool axis). Contacts with the fingers and the palm are allowed;
+  /// contacts with support surfaces (table, board, platforms) only if `may_touch_supports`
+  /// (a piece being put down: yes; a tool such as a calibration plate: no).
+  void attach(const std::string& name, double radius_m, double z_top_G, double z_bottom_G,
+              bool may_touch_supports = true);
   void detach();
   bool holding() const;
 
