@@ -61,7 +61,8 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
     for (int ply = 1; ok && ply <= o.plies_per_game; ++ply) {
       const auto moves = pos.legal_moves();
       if (moves.empty()) break;
-      const board::Move truth = moves[static_cast<size_t>(u(rng) * static_cast<double>(moves.size())) % moves.size()];
+      const auto pick = static_cast<size_t>(u(rng) * static_cast<double>(moves.size()));
+      const board::Move truth = moves[pick % moves.size()];
       const board::Position next = pos.play(truth);
       ++report.plies;
       std::optional<board::Move> accepted;

@@ -239,7 +239,7 @@ std::pair<double, double> hand_eye_pose_residuals(const std::vector<HandEyeSampl
     et += dt * dt;
     er += dr * dr;
   }
-  const double n = static_cast<double>(samples.size());
+  const auto n = static_cast<double>(samples.size());
   return {std::sqrt(et / n), std::sqrt(er / n)};
 }
 

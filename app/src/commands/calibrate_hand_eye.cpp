@@ -39,7 +39,9 @@ Eigen::Isometry3d parse_rough_camera(const std::string& text) {
       used = 0;
     }
     if (used == 0 || used != item.size() || !std::isfinite(x)) {
-      throw cli::UsageError("--rough-camera '" + text + "': '" + item + "' is not a number");
+      std::string message = "--rough-camera '";
+      message.append(text).append("': '").append(item).append("' is not a number");
+      throw cli::UsageError(message);
     }
     v.push_back(x);
   }

@@ -120,7 +120,7 @@ int start_engine(engine::Engine& eng, const cli::ArgParser& g, bool json) {
 
 int run_info(const cli::ArgParser& g, const Args& rest) {
   cli::ArgParser p("engine info", "print the engine's id and its declared UCI options");
-  p.flag("json", "print {\"name\", \"author\", \"path\", \"options\": [...]} as JSON");
+  p.flag("json", R"(print {"name", "author", "path", "options": [...]} as JSON)");
   p.parse(rest);
   const bool json = p.has("json");
   engine::Engine eng;

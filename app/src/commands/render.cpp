@@ -33,8 +33,10 @@ std::vector<double> numbers(const std::string& option, const std::string& text, 
       if (used != part.size() || !std::isfinite(v)) throw std::invalid_argument(part);
       out.push_back(v);
     } catch (const std::exception&) {
-      throw cli::UsageError("--" + option + " '" + text + "': '" + part + "' is not a number (form: " +
-                            form + ")");
+      std::string message = "--";
+      message.append(option).append(" '").append(text).append("': '").append(part);
+      message.append("' is not a number (form: ").append(form).append(")");
+      throw cli::UsageError(message);
     }
   }
   if (out.size() < min_n || out.size() > max_n) {

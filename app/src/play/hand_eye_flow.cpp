@@ -204,7 +204,7 @@ HandEyeSimCamera::HandEyeSimCamera(const sim::World& world, ArmLink& arm,
       X_RC_true_(X_RC_true),
       X_CB_true_(X_RC_true.inverse() * X_RB_true),
       X_GT_(nominal_X_GT(options)),
-      render_(render),
+      render_(std::move(render)),
       tag_id_(options.tag_id),
       tag_size_m_(options.tag_size_m) {
   CHESSARM_ASSERT(arm.emulator() != nullptr);

@@ -4,6 +4,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "chessarm/arm/trajectory.hpp"
 #include "chessarm/board/notation.hpp"
@@ -106,8 +108,10 @@ void check_truth(const GameRecord& record, GameVerdict& v) {
     if (e.by == "person") {
       const std::string played = e.sim_truth.value("person_played", "");
       if (played != e.uci) {
-        v.violations.push_back(where + ": vision accepted " + e.uci +
-                               " but the simulated person played " + played);
+        std::string violation = where;
+        violation.append(": vision accepted ").append(e.uci);
+        violation.append(" but the simulated person played ").append(played);
+        v.violations.push_back(std::move(violation));
       }
     }
     auto after = board::Position::from_fen(e.fen_after);
@@ -117,8 +121,9 @@ void check_truth(const GameRecord& record, GameVerdict& v) {
       const std::string want = board_string(*after);
       for (int s = 0; s < 64 && s < static_cast<int>(truth.size()); ++s) {
         if (truth[static_cast<std::size_t>(s)] != want[static_cast<std::size_t>(s)]) {
-          diff += " " + board::Square(s).to_string() + ": real " + truth[static_cast<std::size_t>(s)] +
-                  ", recorded " + want[static_cast<std::size_t>(s)];
+          diff.append(" ").append(board::Square(s).to_string()).append(": real ");
+          diff.append(1, truth[static_cast<std::size_t>(s)]).append(", recorded ");
+          diff.append(1, want[static_cast<std::size_t>(s)]);
         }
       }
       v.violations.push_back(where + ": the real board differs from the recorded position:" + diff);

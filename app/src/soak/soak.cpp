@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <random>
+#include <ranges>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -401,7 +402,7 @@ class Runner {
       run.faults.push_back(fo);
     }
     if (kill_outcome.injected && !kill_outcome.detected) {
-      run.violations.push_back("after the kill -9, --resume recorded no further ply");
+      run.violations.emplace_back("after the kill -9, --resume recorded no further ply");
     }
     return run;
   }
@@ -504,7 +505,7 @@ std::vector<GamePlan> schedule(const SoakOptions& o) {
   for (const auto& k : kinds) {
     if (std::find(fault_kinds().begin(), fault_kinds().end(), k) == fault_kinds().end()) {
       std::string all;
-      for (const auto& a : fault_kinds()) all += (all.empty() ? "" : ", ") + a;
+      for (const auto& a : fault_kinds()) all.append(all.empty() ? "" : ", ").append(a);
       throw std::invalid_argument("--kinds: unknown kind '" + k + "' (kinds: " + all + ")");
     }
   }
@@ -560,7 +561,7 @@ std::vector<GamePlan> schedule(const SoakOptions& o) {
       used.insert(f.ply);
       g.faults.push_back(f);
     }
-    for (auto it = deferred.rbegin(); it != deferred.rend(); ++it) pool.push_front(*it);
+    for (const auto& k : std::views::reverse(deferred)) pool.push_front(k);
     std::sort(g.faults.begin(), g.faults.end(),
               [](const ScheduledFault& a, const ScheduledFault& b) { return a.ply < b.ply; });
     plans.push_back(g);
