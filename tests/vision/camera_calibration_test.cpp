@@ -305,10 +305,55 @@ TEST_CASE("Calibration: ChArUco corners hidden under a pen line are dropped as o
   const CameraModel& est = result->camera;
   MESSAGE("pen line: dropped ", dropped, " corners; fx ", est.fx, " cx ", est.cx, " cy ", est.cy,
           " rms ", result->rms_px);
+  int corners = 0;
+  for (const CalibrationView& v : result->views) corners += v.points + v.dropped;
+  MESSAGE("pen line: ", dropped, " of ", corners, " corners dropped; RMS before ", result->rms_all_px,
+          " px, after ", result->rms_px, " px");
   CHECK(dropped >= 6);
+  CHECK_FALSE(result->drops_capped);  // 26 corners are under a fifth of the set
+  CHECK(result->rms_all_px > 1.0);    // the covered corners were in the first calibration
   CHECK(result->rms_px < 0.25);
   CHECK(std::abs(est.fx - cam.fx) / cam.fx < 0.005);
   CHECK(std::abs(est.fy - cam.fy) / cam.fy < 0.005);
+  CHECK(std::abs(est.cx - cam.cx) < 2.0);
+  CHECK(std::abs(est.cy - cam.cy) < 2.0);
+}
+
+TEST_CASE("Calibration: chessboard corners pulled off by a dot are dropped by the same outlier pass") {
+  // A dark dot (radius 5 px, ~1/6 of a square) in the white square beside one inner corner of
+  // every other view:
+  // the grid is still found, but cornerSubPix pulls that corner toward the dot.
+  const CameraModel cam = truth();
+  const ChessboardTarget target{9, 6, 0.025};
+  std::vector<CalibrationImage> images;
+  RenderOptions o;
+  o.supersample = 2;
+  o.noise_sigma = 1.5;
+  const auto poses = views(target);
+  for (size_t k = 0; k < poses.size(); ++k) {
+    o.seed = k;
+    cv::Mat im = render_chessboard_target(target, cam, poses[k], o);
+    if (k % 2 == 0) {
+      // Corner (col 4, row 2); the dot's centre 0.1 squares from it toward the lower right.
+      const auto c = cam.project(poses[k] * Eigen::Vector3d(4.1 * 0.025, 2.1 * 0.025, 0.0));
+      cv::circle(im, cv::Point(static_cast<int>(std::lround(c->x())), static_cast<int>(std::lround(c->y()))),
+                 5, cv::Scalar(20, 20, 20), cv::FILLED, cv::LINE_AA);
+    }
+    images.push_back({"view" + std::to_string(k), im});
+  }
+  const auto result = calibrate_camera(images, *CalibrationPattern::parse("chessboard:9x6:0.025"));
+  REQUIRE_MESSAGE(result.has_value(), result.error().message);
+  int dropped = 0;
+  for (const CalibrationView& v : result->views) dropped += v.dropped;
+  const CameraModel& est = result->camera;
+  MESSAGE("chessboard dots: ", result->used_views(), " views, ", dropped, " corners dropped; RMS before ",
+          result->rms_all_px, " px, after ", result->rms_px, " px; fx ", est.fx, " cx ", est.cx);
+  CHECK(dropped >= 3);
+  for (size_t k = 1; k < poses.size(); k += 2) CHECK(result->views[k].dropped == 0);  // no dot
+  CHECK_FALSE(result->drops_capped);
+  CHECK(result->rms_all_px > result->rms_px);
+  CHECK(result->rms_px < 0.25);
+  CHECK(std::abs(est.fx - cam.fx) / cam.fx < 0.005);
   CHECK(std::abs(est.cx - cam.cx) < 2.0);
   CHECK(std::abs(est.cy - cam.cy) < 2.0);
 }

@@ -380,19 +380,48 @@ Expected<CalibrationResult, CalibrationError> calibrate_camera(
   if (options.fix_k3) flags |= cv::CALIB_FIX_K3;
   cv::Mat K = cv::Mat::eye(3, 3, CV_64F), dist;
   std::vector<cv::Mat> rvecs, tvecs;
-  // ChArUco: a corner whose two markers are readable but which is itself hidden (a pen or a
-  // finger across the board) is refined onto the occluder's edge. Such corners are dropped when
-  // their reprojection error exceeds max(1 px, 5 x the median over all corners), and the
-  // calibration is repeated (at most 3 passes); a view left with too few corners is rejected.
-  const int passes = board ? 3 : 1;
-  for (int pass = 0; pass < passes; ++pass) {
+  // The outlier pass, the same for both patterns: a ChArUco corner whose two markers are
+  // readable but which is itself hidden (a pen or a finger across the board), or a chessboard
+  // corner cornerSubPix pulled onto a glare or a shadow edge, lands off the grid. Corners whose
+  // reprojection error exceeds max(1 px, 5 x the median over all corners) are dropped and the
+  // calibration repeated (at most kPasses calibrations); a view left with too few corners or
+  // with all of them on one line is rejected. At most kMaxDropFraction of all corners are
+  // dropped: the rule trusts the median, i.e. a fit carried by the good corners; a pen line
+  // across every other view of the ChArUco test set drops 26 of 230 corners (11 %), so a fifth
+  // leaves room for that, and a set that needs more is not "a few covered corners" but a wrong
+  // model or pattern, which dropping would only hide: the pass stops at the cap (the worst
+  // corners go first) and CalibrationResult::drops_capped says so.
+  constexpr int kPasses = 3;
+  constexpr double kMaxDropFraction = 0.2;
+  size_t corners = 0;
+  for (const auto& v : image_points) corners += v.size();
+  const auto max_drops = static_cast<size_t>(kMaxDropFraction * static_cast<double>(corners));
+  const auto collinear = [](const std::vector<cv::Point3f>& ob) {
+    // All object points (z = 0) on one line: none off the line through the first point and the
+    // point farthest from it by more than 1e-6 of that distance.
+    if (ob.size() < 3) return true;
+    size_t far = 0;
+    for (size_t i = 1; i < ob.size(); ++i) {
+      if (cv::norm(ob[i] - ob[0]) > cv::norm(ob[far] - ob[0])) far = i;
+    }
+    const cv::Point2d d(ob[far].x - ob[0].x, ob[far].y - ob[0].y);
+    const double len = std::hypot(d.x, d.y);
+    if (len == 0.0) return true;
+    for (const cv::Point3f& o : ob) {
+      if (std::abs(d.x * (o.y - ob[0].y) - d.y * (o.x - ob[0].x)) > 1e-6 * len * len) return false;
+    }
+    return true;
+  };
+  size_t drops = 0;
+  for (int pass = 0; pass < kPasses; ++pass) {
     try {
       result.rms_px = cv::calibrateCamera(object_points, image_points, size, K, dist, rvecs, tvecs,
                                           flags);
     } catch (const cv::Exception& e) {
       return fail(CalibrationErrorCode::kSolverFailed, "cv::calibrateCamera failed: " + e.err);
     }
-    if (pass + 1 == passes || !std::isfinite(result.rms_px)) break;
+    if (pass == 0) result.rms_all_px = result.rms_px;
+    if (pass + 1 == kPasses || !std::isfinite(result.rms_px)) break;
     std::vector<std::vector<double>> err(image_points.size());
     std::vector<double> all;
     for (size_t k = 0; k < image_points.size(); ++k) {
@@ -405,33 +434,44 @@ Expected<CalibrationResult, CalibrationError> calibrate_camera(
     }
     std::nth_element(all.begin(), all.begin() + static_cast<long>(all.size() / 2), all.end());
     const double limit = std::max(1.0, 5.0 * all[all.size() / 2]);
-    bool dropped = false;
+    struct Candidate {
+      double err;
+      size_t view, corner;
+    };
+    std::vector<Candidate> candidates;
+    for (size_t k = 0; k < err.size(); ++k) {
+      for (size_t j = 0; j < err[k].size(); ++j) {
+        if (err[k][j] > limit) candidates.push_back({err[k][j], k, j});
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const Candidate& a, const Candidate& b) { return a.err > b.err; });
+    if (drops + candidates.size() > max_drops) {
+      result.drops_capped = true;
+      candidates.resize(max_drops - drops);
+    }
+    if (candidates.empty()) break;
+    drops += candidates.size();
+    std::vector<std::vector<bool>> drop(err.size());
+    for (size_t k = 0; k < err.size(); ++k) drop[k].assign(err[k].size(), false);
+    for (const Candidate& c : candidates) drop[c.view][c.corner] = true;
     for (size_t k = image_points.size(); k-- > 0;) {
       std::vector<cv::Point2f> im;
       std::vector<cv::Point3f> ob;
       for (size_t j = 0; j < err[k].size(); ++j) {
-        if (err[k][j] <= limit) {
+        if (!drop[k][j]) {
           im.push_back(image_points[k][j]);
           ob.push_back(object_points[k][j]);
         }
       }
       const int removed = static_cast<int>(image_points[k].size() - im.size());
       if (removed == 0) continue;
-      dropped = true;
       CalibrationView& view = result.views[used_index[k]];
       view.dropped += removed;
-      const bool collinear = cv::aruco::testCharucoCornersCollinear(board, [&] {
-        std::vector<int> ids;  // the ids of the kept corners, from their object points
-        for (const cv::Point3f& o : ob) {
-          const auto it = std::find(board->chessboardCorners.begin(), board->chessboardCorners.end(), o);
-          ids.push_back(static_cast<int>(it - board->chessboardCorners.begin()));
-        }
-        return ids;
-      }());
-      if (static_cast<int>(im.size()) < options.min_charuco_corners || collinear) {
+      if (static_cast<int>(im.size()) < options.min_charuco_corners || collinear(ob)) {
         view.used = false;
         view.points = 0;
-        view.reason = std::to_string(view.dropped) + " ChArUco corners off by more than " +
+        view.reason = std::to_string(view.dropped) + " corners off by more than " +
                       std::to_string(limit).substr(0, 4) + " px (covered?), " +
                       std::to_string(im.size()) + " left (need at least " +
                       std::to_string(options.min_charuco_corners) + ", not on one line)";
@@ -447,10 +487,9 @@ Expected<CalibrationResult, CalibrationError> calibrate_camera(
     if (static_cast<int>(image_points.size()) < options.min_views) {
       return fail(CalibrationErrorCode::kTooFewViews,
                   pattern_name + ": " + std::to_string(image_points.size()) +
-                      " usable images after dropping covered corners; need at least " +
+                      " usable images after dropping outlier corners; need at least " +
                       std::to_string(options.min_views));
     }
-    if (!dropped) break;
   }
   if (!std::isfinite(result.rms_px) || !cv::checkRange(K) || !cv::checkRange(dist)) {
     return fail(CalibrationErrorCode::kSolverFailed, "cv::calibrateCamera returned non-finite values");

@@ -145,14 +145,14 @@ int run_calibrate_camera(const Args& args) {
     }
   }
   const vision::CameraModel& c = result->camera;
+  int dropped = 0;
+  for (const auto& v : result->views) dropped += v.dropped;
   if (p.has("json")) {
     nlohmann::json views = nlohmann::json::array();
     for (const auto& v : result->views) {
       nlohmann::json j{{"image", v.name}, {"used", v.used}};
-      if (pattern->kind == vision::PatternKind::kCharuco) {
-        j["markers"] = v.markers;
-        j["dropped"] = v.dropped;  // corners dropped as outliers (covered)
-      }
+      if (pattern->kind == vision::PatternKind::kCharuco) j["markers"] = v.markers;
+      j["dropped"] = v.dropped;  // corners dropped as outliers (covered or mislocated)
       if (v.used) {
         j["rms_px"] = v.rms_px;
         j["points"] = v.points;
@@ -163,7 +163,9 @@ int run_calibrate_camera(const Args& args) {
     }
     nlohmann::json j{{"width", c.width_px}, {"height", c.height_px}, {"fx", c.fx}, {"fy", c.fy},
                      {"cx", c.cx}, {"cy", c.cy}, {"distortion", c.distortion},
-                     {"rms_px", result->rms_px}, {"used_views", result->used_views()},
+                     {"rms_px", result->rms_px}, {"rms_all_px", result->rms_all_px},
+                     {"dropped", dropped}, {"drops_capped", result->drops_capped},
+                     {"used_views", result->used_views()},
                      {"views", views}};
     if (p.has("out")) j["out"] = *p.get("out");
     std::printf("%s\n", j.dump().c_str());
@@ -174,7 +176,16 @@ int run_calibrate_camera(const Args& args) {
   std::printf("  fx %.3f  fy %.3f  cx %.3f  cy %.3f  [px]\n", c.fx, c.fy, c.cx, c.cy);
   std::printf("  distortion (k1 k2 p1 p2 k3):");
   for (double d : c.distortion) std::printf(" %.6g", d);
-  std::printf("\n  RMS reprojection error %.4f px\n", result->rms_px);
+  std::printf("\n  RMS reprojection error %.4f px", result->rms_px);
+  if (dropped > 0) {
+    std::printf(" (%.4f px over all corners, before dropping %d as outliers)", result->rms_all_px,
+                dropped);
+  }
+  std::printf("\n");
+  if (result->drops_capped) {
+    std::printf("  warning: the outlier pass stopped at its cap (a fifth of all corners): more "
+                "corners are off than covered corners explain; check the pattern size and images\n");
+  }
   for (const auto& v : result->views) {
     if (v.used) {
       std::printf("  %-24s %.4f px  (%d corners", v.name.c_str(), v.rms_px, v.points);

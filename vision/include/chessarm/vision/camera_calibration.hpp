@@ -73,7 +73,7 @@ struct CalibrationImage {
 struct CalibrationOptions {
   int min_views = 3;             ///< calibration needs at least this many images with the pattern
   /// ChArUco: an image is used with at least this many interpolated corners, not all on one
-  /// line. A view's homography (the pose initialisation in cv::calibrateCamera) needs 4
+  /// line; both patterns: a view keeps at least this many after the outlier pass. A view's homography (the pose initialisation in cv::calibrateCamera) needs 4
   /// non-collinear points; 6 leaves redundancy so one poor corner cannot carry a view.
   int min_charuco_corners = 6;
   bool fix_principal_point = false;
@@ -88,7 +88,7 @@ struct CalibrationView {
   std::string reason;      ///< why not used (e.g. "chessboard 9x6 not found")
   int points = 0;          ///< corners used (the whole grid for a chessboard)
   int markers = 0;         ///< ChArUco: markers detected
-  int dropped = 0;         ///< ChArUco: corners dropped as outliers (covered corners)
+  int dropped = 0;         ///< corners dropped as outliers (covered or mislocated corners)
   double rms_px = 0.0;     ///< RMS reprojection error of this image [px] (used images only)
   Eigen::Isometry3d X_CT = Eigen::Isometry3d::Identity();  ///< target pose in C (used only)
 };
@@ -96,14 +96,20 @@ struct CalibrationView {
 struct CalibrationResult {
   CameraModel camera;
   double rms_px = 0.0;  ///< overall RMS reprojection error [px] (cv::calibrateCamera's return)
+  /// RMS of the first calibration, over every corner found, before any was dropped [px].
+  double rms_all_px = 0.0;
+  /// The outlier pass stopped at its cap (a fifth of all corners dropped) with corners above
+  /// its limit left in: the set does not fit the model, look at it.
+  bool drops_capped = false;
   std::vector<CalibrationView> views;
   int used_views() const;
 };
 
 /// Finds the pattern in every image, rejects (and reports) images without it, and calibrates
-/// K and distortion (k1 k2 p1 p2 k3) over the rest. ChArUco: corners reprojecting worse than
-/// max(1 px, 5 x the median) are dropped and the calibration repeated (at most 3 passes), see
-/// CalibrationView::dropped. @throws std::invalid_argument if options.min_charuco_corners < 4.
+/// K and distortion (k1 k2 p1 p2 k3) over the rest. Both patterns: corners reprojecting worse
+/// than max(1 px, 5 x the median) are dropped and the calibration repeated (at most 3
+/// calibrations, at most a fifth of all corners dropped), see CalibrationView::dropped,
+/// CalibrationResult::rms_all_px and drops_capped. @throws std::invalid_argument if options.min_charuco_corners < 4.
 Expected<CalibrationResult, CalibrationError> calibrate_camera(
     const std::vector<CalibrationImage>& images, const CalibrationPattern& pattern,
     const CalibrationOptions& options = {});
