@@ -186,14 +186,14 @@ TEST_CASE("SimClock: lockstep waits for a silent host, not for one waiting on a 
   CHECK(q_frozen - q0 > 0.0);
   CHECK(q_frozen - q0 < 0.05 * kDeg);  // 0.03 s of the 30 deg/s^2 ramp: 0.014 deg
   // A host waiting for a delayed reply is not stalled: the arm runs on meanwhile (real board).
-  emu.inject(parse_fault("delay:300"));
+  emu.inject(parse_fault("delay:800"));
   const double s1 = emu.sim_time();
   REQUIRE(t.write("JP\n"));
-  std::this_thread::sleep_for(250ms);
-  // Past the 0.03 s horizon: not locked. (Not more: each wake-up advances the world by at
-  // most 2 ms of wall time, so a slow serving thread - load, ThreadSanitizer: 0.056 s in the
-  // 250 ms - slows the world.)
-  CHECK(emu.sim_time() - s1 > 0.04);
+  std::this_thread::sleep_for(600ms);
+  // Well past the horizon a locked world could reach (0.03 s plus one step): not locked. Not
+  // the whole 0.6 s either: each wake-up advances the world by at most 2 ms of wall time, so
+  // a slow serving thread (load, ThreadSanitizer: 0.056 s per 250 ms) slows the world.
+  CHECK(emu.sim_time() - s1 > 0.08);
   const double q_waiting = emu.joint_positions()[1];
   CHECK(q_waiting - q_frozen > 0.05 * kDeg);
   auto jp = t.read_line(500ms);
@@ -361,9 +361,12 @@ TEST_CASE("SimClock: the clock token exists only for its own emulator's ptys") {
   // The token outlives its emulator: the clock then stands still.
   std::optional<SimulationClock> kept;
   double last = 0.0;
+  std::string brief_path;
   {
     FirmwareEmulator brief(eo);
     kept = brief.simulation_clock();
+    brief_path = brief.device_path();
+    CHECK(kept->serves(brief_path));
     std::this_thread::sleep_for(50ms);
     last = kept->now_s();
   }
@@ -371,6 +374,8 @@ TEST_CASE("SimClock: the clock token exists only for its own emulator's ptys") {
   std::this_thread::sleep_for(30ms);
   CHECK(kept->now_s() == after);
   CHECK(after >= last);
+  // The kernel may hand that pty number to a bridge to real hardware next.
+  CHECK_FALSE(kept->serves(brief_path));
 }
 
 TEST_CASE("SimClock: the gripper's reply timeout runs on the world's clock too") {

@@ -1,11 +1,13 @@
 // chessarm arm connect|home|calibrate|state|move-joints|gripper|park: talk to the AR4's Teensy
 // (and the gripper Nano) with the real driver. Without --serial an in-process firmware
 // emulator stands in for the board, so every verb also works on a machine without an arm.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "chessarm/arm/driver/arm_driver.hpp"
@@ -28,6 +30,17 @@ void add_link_options(cli::ArgParser& p) {
       .flag("json", "machine-readable output");
 }
 
+/// --timeout-ms, in (0, 1 h]; nullopt (after saying why) otherwise.
+std::optional<std::chrono::milliseconds> reply_timeout_ms(const cli::ArgParser& p) {
+  constexpr long long kMaxMs = 3'600'000;
+  const long long ms = *p.get_int("timeout-ms");
+  if (ms <= 0 || ms > kMaxMs) {
+    std::fprintf(stderr, "error: --timeout-ms %lld must be in 1..%lld (one hour)\n", ms, kMaxMs);
+    return std::nullopt;
+  }
+  return std::chrono::milliseconds(ms);
+}
+
 struct Link {
   std::unique_ptr<drv::FirmwareEmulator> emulator;
   std::unique_ptr<drv::ArmDriver> arm;
@@ -41,12 +54,9 @@ int open_link(const cli::ArgParser& p, Link& link, bool with_gripper_emulator = 
   drv::ConnectOptions co;
   co.model = model;
   co.baud = static_cast<int>(p.get_int("baud").value_or(0));
-  const long long timeout = *p.get_int("timeout-ms");
-  if (timeout <= 0) {
-    std::fprintf(stderr, "error: --timeout-ms %lld must be > 0\n", timeout);
-    return 2;
-  }
-  co.reply_timeout = std::chrono::milliseconds(timeout);
+  const auto timeout = reply_timeout_ms(p);
+  if (!timeout) return 2;
+  co.reply_timeout = *timeout;
   if (p.has("serial")) {
     link.device = *p.get("serial");
   } else {
@@ -260,7 +270,9 @@ int run_arm_gripper(const Args& args) {
   }
   go.firmware = nano == "ros" ? drv::NanoFirmware::kRos : drv::NanoFirmware::kOfficial;
   go.kind = p.has("pneumatic") ? drv::GripperKind::kPneumatic : drv::GripperKind::kServo;
-  go.timeout = std::chrono::milliseconds(*p.get_int("timeout-ms"));
+  const auto timeout = reply_timeout_ms(p);
+  if (!timeout) return 2;
+  go.timeout = *timeout;
   std::unique_ptr<drv::FirmwareEmulator> emu;
   std::string device;
   if (p.has("gripper-serial")) {

@@ -161,6 +161,7 @@ FirmwareEmulator::Impl::~Impl() {
   if (thread.joinable()) thread.join();
   close_pty(teensy);
   close_pty(nano);
+  publish_devices();  // a token that outlives the emulator serves no (reusable) pty path
   ::close(wake_pipe[0]);
   ::close(wake_pipe[1]);
 }
@@ -267,6 +268,7 @@ void FirmwareEmulator::Impl::apply_faults_for_line() {
       case Fault::Kind::kDisconnect:
         close_pty(teensy);
         teensy_connected = false;
+        publish_devices();  // a closed pty's number may be reused: the token no longer serves it
         break;
       case Fault::Kind::kEstop:
         estop_button = true;

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 #include "driver/wire.hpp"
 
@@ -214,7 +215,10 @@ Status<DriverError> SerialTransport::fill(const Deadline& deadline, bool& got_da
     // On the simulation clock the world's time is checked every 5 ms of wall time.
     const long long slice = deadline.simulated ? std::min<long long>(left, 5000) : left;
     pollfd p{fd_, POLLIN, 0};
-    const int r = ::poll(&p, 1, static_cast<int>((std::max<long long>(slice, 0) + 999) / 1000));
+    // poll takes int milliseconds: a timeout beyond INT_MAX ms (24.8 days) waits in slices.
+    const long long ms = std::min<long long>((std::max<long long>(slice, 0) + 999) / 1000,
+                                             std::numeric_limits<int>::max());
+    const int r = ::poll(&p, 1, static_cast<int>(ms));
     if (r < 0 && errno != EINTR) {
       return fail(Code::kIo, "poll on " + device_ + ": " + std::strerror(errno));
     }
