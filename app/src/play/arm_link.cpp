@@ -86,6 +86,17 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
   return link;
 }
 
+Status<DriverError> ArmLink::reference_encoders(bool calibrate, std::ostream& log) {
+  if (calibrate) {
+    log << "arm: calibrating (limit switches)...\n";
+    return driver_->calibrate();
+  }
+  if (!simulated()) {
+    log << "arm: assuming the encoders are referenced (use --calibrate after a power cycle)\n";
+  }
+  return {};
+}
+
 Expected<Eigen::VectorXd, DriverError> ArmLink::q() {
   auto s = driver_->read_state();
   if (!s) return Unexpected(s.error());

@@ -34,6 +34,12 @@ class ArmLink {
   std::string describe() const { return description_; }
 
   Expected<Eigen::VectorXd, arm::driver::DriverError> q();
+  /// The encoders' reference at start-up, as every command that moves the arm does it: with
+  /// `calibrate` (config arm.calibrate, `--calibrate`) the limit-switch calibration (ROS JC /
+  /// Annin LL; logged), else on hardware a warning to `log` that the encoders are assumed
+  /// referenced (a power cycle loses the reference; the emulator's always is). Errors: the
+  /// calibration's.
+  Status<arm::driver::DriverError> reference_encoders(bool calibrate, std::ostream& log);
   /// Streams a checked trajectory with the driver's default tracking tolerance (3 deg, also
   /// in a faster-than-real-time simulation: it runs on the simulation clock); returns the
   /// report or the driver's error (arm stopped).

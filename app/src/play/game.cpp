@@ -172,13 +172,8 @@ class Session {
     auto link = ArmLink::open(cfg_, pcfg_.model, world_.get(), out_);
     if (!link) throw Abort{kPlayFailed, link.error().message};
     arm_ = std::move(*link);
-    if (cfg_.arm.calibrate) {
-      out_ << "arm: calibrating (limit switches)...\n";
-      if (auto s = arm_->driver().calibrate(); !s) {
-        throw Abort{kPlayFailed, "arm calibration failed: " + s.error().message};
-      }
-    } else if (!sim_) {
-      out_ << "arm: assuming the encoders are referenced (use --calibrate after a power cycle)\n";
+    if (auto s = arm_->reference_encoders(cfg_.arm.calibrate, out_); !s) {
+      throw Abort{kPlayFailed, "arm calibration failed: " + s.error().message};
     }
 
     // Engine.
