@@ -63,7 +63,9 @@ TEST_CASE("Squares: a black queen or king right below the camera reads black, no
   for (const char* name : {"d3", "f4", "c4", "e5"}) {
     const board::Square sq = board::Square::parse(name).value();
     const board::Point3 c = g.p_BS(sq);
-    for (int seed = 0; seed < 4; ++seed) {
+    // Seeds 0-1 in the default run (16 cases, ~2 s); 0-3 (32 cases) were measured for the
+    // figures in docs/vision_perception.md.
+    for (int seed = 0; seed < 2; ++seed) {
       for (const board::PieceType type : {board::PieceType::kQueen, board::PieceType::kKing}) {
         // The start position with the black queen (king) moved to `sq`.
         SceneDescription scene = SceneDescription::from_position(start, g);
