@@ -23,7 +23,10 @@ std::string fmt_xy(const Eigen::Vector3d& p) {
 
 World::World(board::BoardGeometry geometry, Eigen::Isometry3d X_RB_true, arm::RobotModel model,
              std::uint64_t seed)
-    : geometry_(std::move(geometry)), X_RB_(X_RB_true), model_(std::move(model)), rng_(seed) {}
+    : geometry_(std::move(geometry)),
+      X_RB_(std::move(X_RB_true)),
+      model_(std::move(model)),
+      rng_(seed) {}
 
 void World::reset(const board::Position& position) {
   pieces_.clear();
@@ -139,8 +142,9 @@ void World::person_move(const board::Position& before, const board::Move& move,
   // Pieces the person takes off the board go in a row in front of rank 1 (y < 0).
   auto set_aside = [&](vision::PhysicalPiece p) {
     const int k = person_side_slots_used_++;
-    p.x_m = 0.02 + 0.03 * (k % 12);
-    p.y_m = -0.04 - 0.03 * (k / 12);
+    const int column = k % 12, row = k / 12;  // 12 slots per row
+    p.x_m = 0.02 + 0.03 * column;
+    p.y_m = -0.04 - 0.03 * row;
     p.upright = true;
     pieces_.push_back(p);
   };

@@ -105,12 +105,14 @@ MotionRecord motion_record_from_json(const nlohmann::json& j) {
     r.q_start = to_vec(j.at("q_start"));
     const auto& X = j.at("X_RB");
     if (X.size() != 16) throw std::invalid_argument("X_RB: expected 16 numbers");
-    for (int i = 0; i < 4; ++i) {
-      for (int k = 0; k < 4; ++k) r.X_RB(i, k) = X[static_cast<std::size_t>(4 * i + k)].get<double>();
+    for (std::size_t i = 0; i < 4; ++i) {
+      for (std::size_t k = 0; k < 4; ++k) {
+        r.X_RB(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = X[4 * i + k].get<double>();
+      }
     }
     for (const auto& t : j.at("tray")) {
       if (t.is_null()) {
-        r.tray.push_back(std::nullopt);
+        r.tray.emplace_back(std::nullopt);
         continue;
       }
       const std::string c = t.get<std::string>();
