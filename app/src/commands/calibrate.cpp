@@ -129,6 +129,7 @@ int run_calibrate_camera(const Args& args) {
     return 2;
   }
   std::vector<vision::CalibrationImage> images;
+  images.reserve(files.size());
   for (const auto& f : files) images.push_back({f.filename().string(), cv::imread(f.string())});
   opt.fix_k3 = p.has("fix-k3");
   opt.zero_tangential = p.has("zero-tangent");
