@@ -131,6 +131,13 @@ TEST_CASE("HandEye: a camera that does not see the tag in most poses fails by na
   CHECK(r.err.find("rough camera pose (board)") != std::string::npos);
   CHECK(r.out.empty());
   CHECK_FALSE(fs::exists(d / "hand_eye.yaml"));
+  // The failed calibration still took the arm back (checked motion) to its start pose, as the
+  // emulated encoders read it after the return.
+  const std::string back = "hand-eye: back at the start pose (joints within ";
+  const auto at = r.err.find(back);
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(r.err.substr(at + back.size())) < 0.1);
+  CHECK(r.err.find("error: return to the start pose") == std::string::npos);
 }
 
 TEST_CASE("HandEye: a tag hidden in a quarter of the frames is re-chosen and still calibrates") {
@@ -148,7 +155,24 @@ TEST_CASE("HandEye: a tag hidden in a quarter of the frames is re-chosen and sti
   CHECK(j.at("X_RC_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
 }
 
-// ~1.3 s per chessarm start-up on the loaded host: four of them are over the default run's budget.
+TEST_CASE("HandEye: too few poses names why the candidates failed") {
+  // A rough camera looking up, away from the board: every candidate pose projects behind it.
+  const fs::path d = cli_run::scratch("handeye_no_view");
+  const auto r = cli_run::run(CHESSARM_EXE,
+                              {"calibrate", "hand-eye", "--speed", "3", "--rough-camera",
+                               "0.3,0,0.8,0,0,0", "--out", (d / "hand_eye.yaml").string()},
+                              d, "calibrate");
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find("measured the calibration tag in only 0 poses of 240 candidates") !=
+        std::string::npos);
+  CHECK(r.err.find("(0 not facing the camera, 240 out of its view, 0 without an IK solution, 0 "
+                   "without a checked motion)") != std::string::npos);
+  CHECK(r.out.find("hand-eye: back at the start pose") != std::string::npos);
+  CHECK_FALSE(fs::exists(d / "hand_eye.yaml"));
+}
+
+// ~1.3 s per chessarm start-up on the loaded host: five of them are over the default run's budget.
 TEST_CASE("HandEye: bad --rough-camera and a half-real setup are refused before the arm moves") {
   const fs::path d = cli_run::scratch("handeye_usage");
   SUBCASE("five numbers") {
@@ -171,6 +195,12 @@ TEST_CASE("HandEye: bad --rough-camera and a half-real setup are refused before 
                                 d, "calibrate");
     CHECK(r.exit_code == 2);
     CHECK(r.err.find("more than 5 m from the robot base (units are metres)") != std::string::npos);
+  }
+  SUBCASE("--poses beyond its bound (no narrowing overflow)") {
+    const auto r = cli_run::run(CHESSARM_EXE, {"calibrate", "hand-eye", "--poses", "4294967300"},
+                                d, "calibrate");
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--poses 4294967300: must be in [3, 200]") != std::string::npos);
   }
   SUBCASE("a real camera with the simulated arm") {
     const auto r = cli_run::run(CHESSARM_EXE, {"calibrate", "hand-eye", "--camera", "0"}, d,

@@ -87,23 +87,28 @@ int run_calibrate_hand_eye(const Args& args) {
                    "Daniilidis (cv::calibrateHandEye) and Shah, Li "
                    "(cv::calibrateRobotWorldHandEye) methods, then refined by Levenberg-Marquardt on "
                    "the reprojection error of the tag corners over all poses; the result is "
-                   "saved with its residuals. Then the arm returns to where it started and the "
+                   "saved with its residuals. Then the arm returns to where it started (by a checked "
+                   "motion, also after a failure) and the "
                    "board pose X_RB = X_RC X_CB follows from the camera.\n"
                    "The poses are aimed at a rough camera pose: the nominal board pose "
                    "(planner.X_RB of the config) and the board the camera sees at start-up, or "
-                   "--rough-camera. Every motion is checked by the planner (limits, collisions) "
-                   "before it is streamed. Simulated arm and camera by default (the report adds "
+                   "--rough-camera. Every motion is checked by the planner (limits, collisions of "
+                   "the arm, the gripper and the tag plate -- a 120 mm square, modelled as its "
+                   "circumscribed disc -- with the board and the pieces) before it is streamed; "
+                   "the arm returns to its start pose also when the calibration fails. Simulated arm and camera by default (the report adds "
                    "the errors against the simulated ground truth); --serial and --camera run "
                    "it on hardware (the report gives residuals and the conditioning). Put the "
-                   "tag plate (id 100, 80 mm, on a plate held flat in the fingers, printed face "
-                   "away from the flange) in the gripper first.\n"
+                   "tag plate (id 100, 80 mm, on a 120 mm square plate held flat across the tool "
+                   "axis, centre 10 mm beyond the TCP, printed face TOWARD the flange) in the "
+                   "gripper first; with a camera above the board the wrist and fingers then "
+                   "partly cover the tag (docs/play.md).\n"
                    "Exit codes: 0 saved, 1 failed (arm, camera, tag not seen), 2 bad input.");
   p.option("config", "FILE", "YAML configuration")
       .option("serial", "PATH", "the AR4 Teensy's serial device (default: simulated arm)")
       .option("gripper-serial", "PATH", "the gripper Nano's serial device")
       .option("camera", "INDEX|URL", "real camera (default: simulated camera)")
       .option("out", "FILE", "where to save X_RC", "calibration/hand_eye.yaml")
-      .option("poses", "N", "poses to measure", "20")
+      .option("poses", "N", "poses to measure [3, 200]", "20")
       .option("min-poses", "N", "fewest measured poses for a result", "8")
       .option("rough-camera", "X,Y,Z,ROLL,PITCH,YAW",
               "rough camera pose X_RC in the robot base [m, deg; R = Rz(yaw) Ry(pitch) "
@@ -114,6 +119,7 @@ int run_calibrate_hand_eye(const Args& args) {
       .option("seed", "N", "pose selection seed", "7")
       .option("speed", "X", "simulation speed")
       .option("board-frames", "N", "frames fitted together for the board pose X_RB", "10")
+      .flag("calibrate", "run the arm's limit-switch calibration at start-up")
       .flag("json", "machine-readable result");
   p.parse(args);
   AppConfig cfg = p.has("config") ? AppConfig::load(*p.get("config")) : AppConfig::defaults();
@@ -122,6 +128,7 @@ int run_calibrate_hand_eye(const Args& args) {
   if (auto v = p.get("camera")) cfg.camera.source = *v;
   if (auto v = p.get_double("noise")) cfg.sim.noise_sigma = *v;
   if (auto v = p.get_double("speed")) cfg.arm.speed = *v;
+  if (p.has("calibrate")) cfg.arm.calibrate = true;
   cfg.validate();
   const bool sim = cfg.arm.serial.empty();
   if (sim != cfg.camera.source.empty()) {
@@ -133,20 +140,34 @@ int run_calibrate_hand_eye(const Args& args) {
   }
   HandEyeFlowOptions ho;
   ho.out_path = *p.get("out");
-  ho.poses = static_cast<int>(*p.get_int("poses"));
-  ho.min_poses = static_cast<int>(*p.get_int("min-poses"));
-  ho.seed = static_cast<unsigned>(*p.get_int("seed"));
-  if (ho.poses < 3) throw cli::UsageError("--poses must be >= 3");
-  if (ho.min_poses < 3 || ho.min_poses > ho.poses) {
-    throw cli::UsageError("--min-poses must be in [3, --poses]");
+  // Bounded before the narrowing casts (and the flow's poses * 12 candidate budget).
+  const auto poses = *p.get_int("poses");
+  if (poses < 3 || poses > 200) {
+    throw cli::UsageError("--poses " + std::to_string(poses) + ": must be in [3, 200]");
   }
+  const auto min_poses = *p.get_int("min-poses");
+  if (min_poses < 3 || min_poses > poses) {
+    throw cli::UsageError("--min-poses " + std::to_string(min_poses) +
+                          ": must be in [3, --poses = " + std::to_string(poses) + "]");
+  }
+  const auto seed = *p.get_int("seed");
+  if (seed < 0 || seed > 4294967295LL) {
+    throw cli::UsageError("--seed " + std::to_string(seed) + ": must be in [0, 4294967295]");
+  }
+  ho.poses = static_cast<int>(poses);
+  ho.min_poses = static_cast<int>(min_poses);
+  ho.seed = static_cast<unsigned>(seed);
   const double hide_percent = p.get_double("sim-hide-tag").value_or(0.0);
   if (!(hide_percent >= 0 && hide_percent <= 100)) {
     throw cli::UsageError("--sim-hide-tag must be in [0, 100] percent");
   }
   if (hide_percent > 0 && !sim) throw cli::UsageError("--sim-hide-tag is for the simulation only");
-  const int board_frames = static_cast<int>(*p.get_int("board-frames"));
-  if (board_frames < 1) throw cli::UsageError("--board-frames must be >= 1");
+  const auto board_frames_arg = *p.get_int("board-frames");
+  if (board_frames_arg < 1 || board_frames_arg > 1000) {
+    throw cli::UsageError("--board-frames " + std::to_string(board_frames_arg) +
+                          ": must be in [1, 1000]");
+  }
+  const int board_frames = static_cast<int>(board_frames_arg);
   std::optional<RoughCamera> rough_given;
   if (auto v = p.get("rough-camera")) rough_given = RoughCamera{parse_rough_camera(*v), "--rough-camera", 0};
   std::ostream& log = p.has("json") ? std::cerr : std::cout;
@@ -167,6 +188,12 @@ int run_calibrate_hand_eye(const Args& args) {
   auto arm = ArmLink::open(cfg, pcfg.model, world.get(), log);
   if (!arm) {
     std::cerr << "error: " << arm.error().message << "\n";
+    return 1;
+  }
+  // As play does: the limit-switch calibration (--calibrate / arm.calibrate), else on
+  // hardware the warning that the encoders are assumed referenced.
+  if (auto s = (*arm)->reference_encoders(cfg.arm.calibrate, log); !s) {
+    std::cerr << "error: arm calibration failed: " << s.error().message << "\n";
     return 1;
   }
   // Frames: the real camera, or the simulated one drawing the tag where the arm holds it.
@@ -214,29 +241,32 @@ int run_calibrate_hand_eye(const Args& args) {
   }
   auto r = run_hand_eye_flow(**arm, *frames, pcfg, *cam, rough, start, ho, log,
                              truth ? &*truth : nullptr);
+  // Back to where the arm started (out of the board's view, as it was when the board was
+  // seen), by a checked motion with the plate -- once, whether the calibration succeeded or
+  // not (a failed one must not leave the arm over the board); then the board pose from the
+  // camera with the new X_RC.
+  const std::string returned = [&]() -> std::string {
+    auto q_now = (*arm)->q();
+    if (!q_now) return "arm: " + q_now.error().message;
+    auto back = planner::plan_joint_motion(pcfg, start, *q_now, *q_start, tag_plate_tool(ho));
+    if (!back) return back.error().message;
+    if (back->points.size() > 1) {
+      if (auto s = (*arm)->stream(*back); !s) return s.error().message;
+    }
+    auto q_end = (*arm)->q();
+    if (!q_end) return "arm: " + q_end.error().message;
+    log << "hand-eye: back at the start pose (joints within "
+        << (*q_end - *q_start).cwiseAbs().maxCoeff() / kDeg << " deg)\n";
+    return "";
+  }();
   if (!r) {
     std::cerr << "error: hand-eye calibration: " << r.error().message << "\n";
+    if (!returned.empty()) std::cerr << "error: return to the start pose: " << returned << "\n";
     return 1;
   }
-  // Back to where the arm started (out of the board's view, as it was when the board was
-  // seen), by a checked motion; then the board pose from the camera with the new X_RC.
-  {
-    auto q_now = (*arm)->q();
-    if (!q_now) {
-      std::cerr << "error: arm: " << q_now.error().message << "\n";
-      return 1;
-    }
-    auto back = planner::plan_joint_motion(pcfg, start, *q_now, *q_start);
-    if (!back) {
-      std::cerr << "error: return to the start pose: " << back.error().message << "\n";
-      return 1;
-    }
-    if (back->points.size() > 1) {
-      if (auto s = (*arm)->stream(*back); !s) {
-        std::cerr << "error: return to the start pose: " << s.error().message << "\n";
-        return 1;
-      }
-    }
+  if (!returned.empty()) {
+    std::cerr << "error: return to the start pose: " << returned << "\n";
+    return 1;
   }
   // Board pose: one frame's pose (vision), then one fit to the board tags' corners of
   // `board_frames` frames.

@@ -127,6 +127,10 @@ Eigen::Isometry3d nominal_X_GT(const HandEyeFlowOptions& options) {
   return X_GT;
 }
 
+planner::HeldTool tag_plate_tool(const HandEyeFlowOptions& options) {
+  return {"tag plate", options.plate_size_m / std::sqrt(2.0), 0.0, options.tag_offset_m + 0.005};
+}
+
 Expected<RoughCamera, HandEyeError> rough_camera_from_board(
     FrameSource& frames, const vision::CameraModel& camera, const board::BoardGeometry& board,
     const Eigen::Isometry3d& X_RB_nominal, int max_frames) {
@@ -244,8 +248,12 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     const HandEyeFlowOptions& options, std::ostream& log, const HandEyeTruth* truth) {
   const arm::RobotModel& model = config.model;
   const bool debug = std::getenv("CHESSARM_DEBUG_HANDEYE") != nullptr;
-  // The tag plate is held flat between the fingers, printed face away from the flange.
+  // The tag plate is held flat below the fingers, printed face toward the flange.
   const Eigen::Isometry3d X_GT = nominal_X_GT(options);
+  const planner::HeldTool plate = tag_plate_tool(options);
+  // Why candidates were dropped (reported when too few poses were measured).
+  int not_facing = 0, out_of_view = 0, no_ik = 0, no_motion = 0;
+  std::string first_motion_error;
   // Nominal tag position: 15 cm above the board centre (nominal board pose), facing the rough
   // camera position. The poses tolerate a rough camera pose off by centimetres and degrees:
   // the tag is turned 12-28 deg away from facing it while a pose is accepted up to 50 deg
@@ -271,7 +279,8 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
   auto q = arm.q();
   if (!q) return fail(Code::kSolveFailed, "arm: " + q.error().message);
   int tries = 0;
-  while (static_cast<int>(samples.size()) < options.poses && tries++ < options.poses * 12) {
+  while (static_cast<int>(samples.size()) < options.poses && tries < options.poses * 12) {
+    ++tries;
     const Eigen::Vector3d p = p0 + Eigen::Vector3d(0.08 * u(rng), 0.08 * u(rng), 0.05 * u(rng));
     const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
     const double angle = (12.0 + 16.0 * (0.5 + 0.5 * u(rng))) * M_PI / 180.0;
@@ -280,7 +289,10 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     X_RT.translation() = p;
     // The tag must face the camera well enough to be measured accurately.
     const Eigen::Vector3d to_cam = (p_cam - p).normalized();
-    if (X_RT.linear().col(2).dot(to_cam) < std::cos(50.0 * M_PI / 180.0)) continue;
+    if (X_RT.linear().col(2).dot(to_cam) < std::cos(50.0 * M_PI / 180.0)) {
+      ++not_facing;
+      continue;
+    }
     // ... and lie well inside the image.
     bool in_view = true;
     for (const Eigen::Vector3d& c : c_T) {
@@ -289,12 +301,14 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
                 uv->y() > margin_v && uv->y() < camera.height_px - margin_v;
     }
     if (!in_view) {
+      ++out_of_view;
       if (debug) log << "  out of the rough camera's view\n";
       continue;
     }
     const Eigen::Isometry3d X_RG = X_RT * X_GT.inverse();
     auto goal = arm::ik_nearest(model, X_RG, *q);
     if (!goal) {
+      ++no_ik;
       if (debug) log << "  ik: " << goal.error().message << "\n";
       continue;
     }
@@ -302,8 +316,14 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     // within the joint position, velocity and acceleration limits, re-checked for limits and
     // collisions along the sampled trajectory (planner/recovery.hpp); the driver checks the
     // limits once more before its first byte.
-    auto traj = planner::plan_joint_motion(config, position, *q, *goal);
+    auto traj = planner::plan_joint_motion(config, position, *q, *goal, plate);
     if (!traj) {
+      if (traj.error().code == planner::PlanErrorCode::kStartInCollision) {
+        // No motion can leave a pose in collision: stop before trying more candidates.
+        return fail(Code::kSolveFailed, "the arm cannot move: " + traj.error().message);
+      }
+      ++no_motion;
+      if (first_motion_error.empty()) first_motion_error = traj.error().message;
       if (debug) log << "  motion: " << traj.error().message << "\n";
       continue;
     }
@@ -358,7 +378,7 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
                         std::to_string(options.tag_id) + ") in " + std::to_string(unseen) +
                         " of " + std::to_string(unseen + static_cast<int>(samples.size())) +
                         " poses the arm reached: check that the tag plate is in the gripper, "
-                        "printed face out and uncovered, and that the rough camera pose (" +
+                        "printed face toward the flange and uncovered, and that the rough camera pose (" +
                         rough.source + ") is within a few cm / degrees of the camera");
       }
       continue;
@@ -393,7 +413,14 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
                     std::to_string(unseen) + " reached but not seen), need " +
                     std::to_string(options.min_poses) +
                     ": the poses around the rough camera pose (" + rough.source +
-                    ") were out of reach, in collision or not seen");
+                    ") were out of reach, in collision or not seen (" +
+                    std::to_string(not_facing) + " not facing the camera, " +
+                    std::to_string(out_of_view) + " out of its view, " + std::to_string(no_ik) +
+                    " without an IK solution, " + std::to_string(no_motion) +
+                    " without a checked motion" +
+                    (first_motion_error.empty() ? std::string()
+                                                : ", first: " + first_motion_error) +
+                    ")");
   }
   auto sol = solve_hand_eye(samples);
   if (!sol) return Unexpected(sol.error());

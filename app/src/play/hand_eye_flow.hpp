@@ -27,6 +27,7 @@
 #include "calib/hand_eye_refine.hpp"
 #include "chessarm/board/position.hpp"
 #include "chessarm/planner/planner.hpp"
+#include "chessarm/planner/recovery.hpp"
 #include "chessarm/vision/camera_model.hpp"
 #include "chessarm/vision/renderer.hpp"
 #include "play/arm_link.hpp"
@@ -41,8 +42,13 @@ struct HandEyeFlowOptions {
   int tag_id = 100;            ///< calibration tag (not one of the board's)
   double tag_size_m = 0.08;    ///< black-border side of the calibration tag
   /// Tag on the tool: a plate held flat in the fingers, centre `tag_offset_m` beyond the TCP
-  /// along z_G, printed face toward -z_G (up when the gripper points down).
+  /// along z_G, printed face toward -z_G, i.e. toward the flange (up when the gripper points
+  /// down). NOTE: with this mount the wrist and the fingers lie between the tag and a camera
+  /// above the board on a real arm; the simulated camera does not draw the arm, so the
+  /// simulation cannot show that occlusion (docs/play.md).
   double tag_offset_m = 0.01;
+  /// Side of the square plate carrying the tag [m] (collision model: tag_plate_tool()).
+  double plate_size_m = 0.12;
   unsigned seed = 7;
   /// Refine the closed-form solutions by LM on the corners' reprojection error (the saved
   /// result is then "reprojection-lm"); false keeps the best closed-form method.
@@ -59,6 +65,11 @@ struct HandEyeFlowOptions {
 /// the TCP along z_G, printed face toward -z_G (x_T = x_G, z_T = -z_G). Used to aim the poses
 /// (and in simulation to draw the tag); the solution estimates the real X_ET.
 Eigen::Isometry3d nominal_X_GT(const HandEyeFlowOptions& options);
+
+/// The tag plate as the planner's held tool: the plate's circumscribed disc (radius
+/// plate_size_m / sqrt(2), so any rotation of the square about z_G is covered), from the TCP
+/// (z_G = 0) to 5 mm beyond the plate's centre plane (z_G = tag_offset_m + 0.005) [m].
+planner::HeldTool tag_plate_tool(const HandEyeFlowOptions& options);
 
 /// The rough camera pose the poses are aimed at.
 struct RoughCamera {
@@ -162,10 +173,13 @@ class HandEyeSimCamera : public FrameSource {
 };
 
 /// Runs the procedure: poses aimed at `rough`, frames from `frames`, every motion planned by
-/// planner::plan_joint_motion (limits + collisions in the world of `position`) before it is
-/// streamed. Each reached pose whose tag is not detected is skipped and another one chosen;
+/// planner::plan_joint_motion (limits + collisions of the arm with the plate,
+/// tag_plate_tool(), in the world of `position`) before it is streamed; kSolveFailed at once
+/// when the arm's pose is in collision (the planner's start check). Each reached pose whose tag is not detected is skipped and another one chosen;
 /// kTagNotSeen when the camera did not see the tag in most poses (options.max_unseen),
-/// kTooFewSamples when fewer than options.min_poses were measured -- nothing is saved then. `truth` (simulation)
+/// kTooFewSamples when fewer than options.min_poses were measured (the message counts the
+/// candidates by why they failed: not facing the camera, out of its view, no IK solution, no
+/// checked motion -- with the planner's first message) -- nothing is saved then. `truth` (simulation)
 /// adds the errors against the ground truth to the log, the result and the file. Leaves the
 /// arm at the last pose.
 Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
