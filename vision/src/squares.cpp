@@ -208,8 +208,8 @@ class Sampler {
           const board::BoardGeometry& g, const Geometry& sg)
       : img_(img), camera_(camera), X_CB_(X_CB), g_(g), sg_(sg) {
     std::vector<cv::Point3d> pts, centred;
-    pts.reserve(64 * kPointsPerSquare);
-    centred.reserve(64 * kPointsPerSquare);
+    pts.reserve(std::size_t{64} * kPointsPerSquare);
+    centred.reserve(std::size_t{64} * kPointsPerSquare);
     const Eigen::Vector3d eye_B = X_CB.inverse().translation();
     const auto column = [&](double cx, double cy, std::vector<cv::Point3d>* out) {
       for (int l = 0; l < kLayers; ++l) {
@@ -350,7 +350,7 @@ class Sampler {
     if (out->visible[static_cast<size_t>(i)] >= 0.6) return;
     Samples alt;
     sample_column(i, px_centred_, gain, &alt);
-    const size_t k = static_cast<size_t>(i);
+    const auto k = static_cast<size_t>(i);
     if (alt.visible[k] > out->visible[k]) {
       out->visible[k] = alt.visible[k];
       out->colour[k] = alt.colour[k];
@@ -543,7 +543,7 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
   // then reads as an empty/white tie (generated set, seed 7 game 3).
   std::vector<cv::Vec3d> light, dark, light_all, dark_all;
   for (int i = 0; i < 64; ++i) {
-    const size_t k = static_cast<size_t>(i);
+    const auto k = static_cast<size_t>(i);
     (is_light(i) ? light_all : dark_all).push_back(first.colour[k]);
     if (reference != nullptr && reference->known_empty[k]) {
       (is_light(i) ? light : dark).push_back(first.colour[k]);
@@ -554,7 +554,7 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
   if (dark.size() < kMinKnownEmpty) dark = dark_all;
   const cv::Vec3d light_mode = mode_colour(light, 25.0), dark_mode = mode_colour(dark, 25.0);
   for (int i = 0; i < 64; ++i) {
-    const size_t k = static_cast<size_t>(i);
+    const auto k = static_cast<size_t>(i);
     protos.empty[k] = (reference != nullptr && reference->known_empty[k])
                           ? reference->empty_colour[k]
                           : (is_light(i) ? light_mode : dark_mode);
@@ -575,7 +575,7 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
   Samples s;
   for (int i : order) {
     sampler.sample(i, gain, &s);
-    const size_t k = static_cast<size_t>(i);
+    const auto k = static_cast<size_t>(i);
     // Per class the median over the visible points of each point's distance, not the
     // distance of the mean colour: a black piece's lit, specular top seen beside its dark
     // body averages to a grey that is nearer "white piece in shadow" than black (the failure
@@ -625,9 +625,9 @@ SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
           const double db = distance(c, protos.black, false, kBlackHighlight);
           black += db < distance(c, protos.white, true) && db < distance(c, protos.empty[k], true) ? 1 : 0;
         }
-        if (rim.size() >= 8 && black >= static_cast<int>(kRimFraction * rim.size())) {
+        if (rim.size() >= 8 && black >= static_cast<int>(kRimFraction * static_cast<double>(rim.size()))) {
           o.state = SquareState::kBlack;
-          const double frac = static_cast<double>(black) / rim.size();
+          const double frac = static_cast<double>(black) / static_cast<double>(rim.size());
           // The rim's vote is the evidence now (the column was the lit top): its black
           // fraction, scaled by visibility like the column's confidence.
           o.confidence = std::max(was_black ? o.confidence : 0.0,
@@ -679,7 +679,7 @@ SquareReference make_reference(const cv::Mat& image, const CameraModel& camera,
   int nw = 0, nb = 0;
   for (int i : order) {
     sampler.sample(i, gain, &s);
-    const size_t k = static_cast<size_t>(i);
+    const auto k = static_cast<size_t>(i);
     const auto piece = position.piece_on(Square(i));
     if (!piece) {
       if (s.visible[k] > 0.3) {

@@ -2,10 +2,9 @@
 // the game ends, with the record written after every ply.
 #include "play/game.hpp"
 
-#include <signal.h>
-
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <deque>
 #include <filesystem>
 #include <functional>
@@ -370,9 +369,9 @@ class Session {
       if (attempt >= 3) throw Abort{kPlayFailed, "the board still does not show the " + what};
       if (world_) {
         const Position fixed = position;
-        script_.push_back([this, fixed] { world_->set_occluder(world_->hand_over(board::Square(27))); });
-        script_.push_back([this, fixed] { world_->fix_board(fixed); });
-        script_.push_back([this] { world_->set_occluder(std::nullopt); });
+        script_.emplace_back([this, fixed] { world_->set_occluder(world_->hand_over(board::Square(27))); });
+        script_.emplace_back([this, fixed] { world_->fix_board(fixed); });
+        script_.emplace_back([this] { world_->set_occluder(std::nullopt); });
       }
       view = look_stable(sim_camera() ? 40 : 100000, "waiting for the board to be fixed");
     }
@@ -542,17 +541,17 @@ class Session {
       }
       // The person's hand: think, reach for the piece, move it, withdraw.
       const Move m = truth->move;
-      for (int i = 0; i < cfg_.game.think_frames; ++i) script_.push_back([] {});
-      script_.push_back([this, m] { world_->set_occluder(world_->hand_over(m.from)); });
-      script_.push_back([this, m, before] {
+      for (int i = 0; i < cfg_.game.think_frames; ++i) script_.emplace_back([] {});
+      script_.emplace_back([this, m] { world_->set_occluder(world_->hand_over(m.from)); });
+      script_.emplace_back([this, m, before] {
         world_->person_move(before, m, cfg_.sim.placement_noise_m);
         world_->set_occluder(world_->hand_over(m.to));
       });
       const bool linger = fault_at("hand", ply);
       for (int i = 0; i < (linger ? 8 : 0); ++i) {
-        script_.push_back([this, m] { world_->set_occluder(world_->hand_over(m.to)); });
+        script_.emplace_back([this, m] { world_->set_occluder(world_->hand_over(m.to)); });
       }
-      script_.push_back([this] { world_->set_occluder(std::nullopt); });
+      script_.emplace_back([this] { world_->set_occluder(std::nullopt); });
       if (linger) diagnostics_["fault"] = "hand";
     } else {
       out_ << "your move (" << color_name(person_) << "): waiting for the board...\n";
@@ -772,7 +771,7 @@ class Session {
       if (world_) {
         const Move m = r.move;
         const Piece promoted{game_.position().side_to_move(), *r.move.promotion};
-        script_.push_back([this, m, promoted] {
+        script_.emplace_back([this, m, promoted] {
           const board::Point3 c = pcfg_.board.p_BS(m.to);
           world_->place(promoted, c.x, c.y);
         });
@@ -783,8 +782,8 @@ class Session {
     {
       const board::MoveInfo info = before.classify(r.move);
       std::vector<Piece> to_tray;
-      if (info.captured) to_tray.push_back(*info.captured);
-      if (info.promotion) to_tray.push_back(info.moved);
+      if (info.captured) to_tray.emplace_back(*info.captured);
+      if (info.promotion) to_tray.emplace_back(info.moved);
       for (std::size_t i = 0; i < plan->tray_slots_used.size() && i < to_tray.size(); ++i) {
         const int slot = plan->tray_slots_used[i];
         pcfg_.tray_occupancy[static_cast<std::size_t>(slot)] = to_tray[i];
