@@ -1,42 +1,39 @@
 // chessarm vision accuracy: the move-detection accuracy sweep (vision::run_accuracy_sweep) over
 // random legal games rendered with random lighting, noise and camera pose, one run per seed.
+#include <cstdint>
 #include <cstdio>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "chessarm/vision/accuracy.hpp"
 #include "chessarm/vision/camera_model.hpp"
 #include "cli/args.hpp"
 #include "commands/commands.hpp"
+#include "config/app_config.hpp"
 
 namespace chessarm::app {
 namespace {
 
 constexpr const char* kDefaultCamera = "assets/cameras/sim_1280x720.yaml";
 
-std::string data_path(const std::string& path) {
-  namespace fs = std::filesystem;
-  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path)) return path;
-  const fs::path p = fs::path(CHESSARM_SOURCE_DIR) / path;
-  return fs::exists(p) ? p.string() : path;
-}
-
-// "7,11,2027" -> seeds; false on a bad item (named in *error).
-bool parse_seeds(const std::string& text, std::vector<uint64_t>* out, std::string* error) {
+// "7,11,2027" -> numbers; false on a bad item (named, with the option, in *error).
+bool parse_list(const std::string& option, const std::string& example, const std::string& text,
+                std::vector<uint64_t>* out, std::string* error) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
     if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos ||
         item.size() > 18) {
-      *error = "--seeds: '" + item + "' is not a non-negative integer (e.g. --seeds 7,11,2027)";
+      *error = option + ": '" + item + "' is not a non-negative integer (e.g. " + option + " " +
+               example + ")";
       return false;
     }
     out->push_back(std::stoull(item));
   }
   if (out->empty()) {
-    *error = "--seeds: give at least one seed (e.g. --seeds 7,11,2027)";
+    *error = option + ": give at least one value (e.g. " + option + " " + example + ")";
     return false;
   }
   return true;
@@ -58,17 +55,20 @@ int run_vision_accuracy(const Args& args) {
   p.parse(args);
   std::vector<uint64_t> seeds;
   std::string error;
-  if (!parse_seeds(p.get_or("seeds", "7"), &seeds, &error)) {
+  if (!parse_list("--seeds", "7,11,2027", p.get_or("seeds", "7"), &seeds, &error)) {
     std::fprintf(stderr, "error: vision accuracy: %s\n", error.c_str());
     return 2;
   }
   std::vector<uint64_t> games;
-  if (!parse_seeds(p.get_or("games", "10"), &games, &error) ||
-      !(games.size() == 1 || games.size() == seeds.size())) {
+  if (!parse_list("--games", "10,10,20", p.get_or("games", "10"), &games, &error)) {
+    std::fprintf(stderr, "error: vision accuracy: %s\n", error.c_str());
+    return 2;
+  }
+  if (games.size() != 1 && games.size() != seeds.size()) {
     std::fprintf(stderr,
-                 "error: vision accuracy: --games must be one count or one per seed (%zu "
-                 "seeds)\n",
-                 seeds.size());
+                 "error: vision accuracy: --games has %zu counts for %zu seeds: give one count "
+                 "or one per seed\n",
+                 games.size(), seeds.size());
     return 2;
   }
   const auto plies = p.get_int("plies");
@@ -81,7 +81,7 @@ int run_vision_accuracy(const Args& args) {
     std::fprintf(stderr, "error: vision accuracy: --decimate must be in [1, 8]\n");
     return 2;
   }
-  auto cam = vision::CameraModel::load(data_path(p.get_or("camera", kDefaultCamera)));
+  auto cam = vision::CameraModel::load(resolve_data_path(p.get_or("camera", kDefaultCamera)));
   if (!cam) {
     std::fprintf(stderr, "error: vision accuracy: %s\n", cam.error().message.c_str());
     return 2;
