@@ -201,7 +201,7 @@ class Lexer {
           advance();
           continue;
         }
-        return error(t, "bad escape in string (only \\\" and \\\\ are allowed)");
+        return error(t, R"msg(bad escape in string (only \" and \\ are allowed))msg");
       }
       advance();
       if (c == '"') {

@@ -17,7 +17,7 @@ double board_motion(const cv::Mat& previous, const cv::Mat& current, const Camer
   const double L = geometry.outer_size_m();
   std::vector<cv::Point3d> outline;
   const int n = 16;  // points per side: follows lens distortion along the edges
-  outline.reserve(4 * n);
+  outline.reserve(std::size_t{4} * n);
   for (int i = 0; i < n; ++i) outline.emplace_back(L * i / n, 0, 0);
   for (int i = 0; i < n; ++i) outline.emplace_back(L, L * i / n, 0);
   for (int i = 0; i < n; ++i) outline.emplace_back(L - L * i / n, L, 0);

@@ -26,14 +26,16 @@ bool parse_list(const std::string& option, const std::string& example, const std
   while (std::getline(ss, item, ',')) {
     if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos ||
         item.size() > 18) {
-      *error = option + ": '" + item + "' is not a non-negative integer (e.g. " + option + " " +
-               example + ")";
+      error->assign(option).append(": '").append(item);
+      error->append("' is not a non-negative integer (e.g. ").append(option).append(" ");
+      error->append(example).append(")");
       return false;
     }
     out->push_back(std::stoull(item));
   }
   if (out->empty()) {
-    *error = option + ": give at least one value (e.g. " + option + " " + example + ")";
+    error->assign(option).append(": give at least one value (e.g. ").append(option);
+    error->append(" ").append(example).append(")");
     return false;
   }
   return true;

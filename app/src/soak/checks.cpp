@@ -126,7 +126,9 @@ void check_truth(const GameRecord& record, GameVerdict& v) {
           diff.append(1, want[static_cast<std::size_t>(s)]);
         }
       }
-      v.violations.push_back(where + ": the real board differs from the recorded position:" + diff);
+      std::string message = where;
+      message.append(": the real board differs from the recorded position:").append(diff);
+      v.violations.push_back(std::move(message));
     }
   }
 }

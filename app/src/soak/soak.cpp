@@ -18,7 +18,6 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <random>
-#include <ranges>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -506,7 +505,9 @@ std::vector<GamePlan> schedule(const SoakOptions& o) {
     if (std::find(fault_kinds().begin(), fault_kinds().end(), k) == fault_kinds().end()) {
       std::string all;
       for (const auto& a : fault_kinds()) all.append(all.empty() ? "" : ", ").append(a);
-      throw std::invalid_argument("--kinds: unknown kind '" + k + "' (kinds: " + all + ")");
+      std::string message = "--kinds: unknown kind '";
+      message.append(k).append("' (kinds: ").append(all).append(")");
+      throw std::invalid_argument(message);
     }
   }
   if (o.max_plies < 2) throw std::invalid_argument("--max-plies = " + std::to_string(o.max_plies) + ": must be >= 2");
@@ -561,7 +562,7 @@ std::vector<GamePlan> schedule(const SoakOptions& o) {
       used.insert(f.ply);
       g.faults.push_back(f);
     }
-    for (const auto& k : std::views::reverse(deferred)) pool.push_front(k);
+    pool.insert(pool.begin(), deferred.begin(), deferred.end());  // back to the front, in order
     std::sort(g.faults.begin(), g.faults.end(),
               [](const ScheduledFault& a, const ScheduledFault& b) { return a.ply < b.ply; });
     plans.push_back(g);
