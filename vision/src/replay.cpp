@@ -1,6 +1,7 @@
 #include "chessarm/vision/replay.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <sstream>
@@ -73,6 +74,21 @@ Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
   }
   if (m.frames.empty()) {
     return fail(ReplayErrorCode::kManifest, path + ": key 'frames' is missing or empty");
+  }
+  // OpenCV's FileStorage writer takes a string value that begins with a bracket or brace as the
+  // start or end of a structure, so such a manifest could not be saved back (found by fuzzing).
+  const auto writable = [](const std::string& v) { return v.empty() || !std::strchr("[]{}", v[0]); };
+  std::vector<std::pair<std::string, const std::string*>> texts = {{"name", &m.name},
+                                                                   {"camera", &m.camera_file}};
+  for (const auto& f : m.frames) texts.emplace_back("frames entry", &f);
+  for (const auto& u : m.expected_uci) texts.emplace_back("expected_uci entry", &u);
+  for (const auto& [key, value] : texts) {
+    if (!writable(*value)) {
+      std::string message = path;
+      message.append(": ").append(key).append(" '").append(*value);
+      message.append("': must not begin with '[', ']', '{' or '}'");
+      return fail(ReplayErrorCode::kManifest, std::move(message));
+    }
   }
   for (const auto& p : m.promotions) {
     if (!parse_piece(p)) {
