@@ -1,7 +1,6 @@
 #include "chessarm/vision/replay.hpp"
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <random>
 #include <sstream>
@@ -75,21 +74,6 @@ Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
   if (m.frames.empty()) {
     return fail(ReplayErrorCode::kManifest, path + ": key 'frames' is missing or empty");
   }
-  // OpenCV's FileStorage writer takes a string value that begins with a bracket or brace as the
-  // start or end of a structure, so such a manifest could not be saved back (found by fuzzing).
-  const auto writable = [](const std::string& v) { return v.empty() || !std::strchr("[]{}", v[0]); };
-  std::vector<std::pair<std::string, const std::string*>> texts = {{"name", &m.name},
-                                                                   {"camera", &m.camera_file}};
-  for (const auto& f : m.frames) texts.emplace_back("frames entry", &f);
-  for (const auto& u : m.expected_uci) texts.emplace_back("expected_uci entry", &u);
-  for (const auto& [key, value] : texts) {
-    if (!writable(*value)) {
-      std::string message = path;
-      message.append(": ").append(key).append(" '").append(*value);
-      message.append("': must not begin with '[', ']', '{' or '}'");
-      return fail(ReplayErrorCode::kManifest, std::move(message));
-    }
-  }
   for (const auto& p : m.promotions) {
     if (!parse_piece(p)) {
       std::string message = path;
@@ -109,9 +93,12 @@ Status<ReplayError> save_manifest(const std::string& dir, const ReplayManifest& 
   try {
     cv::FileStorage out(path, cv::FileStorage::WRITE);
     if (!out.isOpened()) return fail(ReplayErrorCode::kManifest, path + ": cannot be written");
-    out << "name" << m.name << "camera" << m.camera_file << "start_fen" << m.start_fen
-        << "square_size_m" << m.square_size_m << "border_width_m" << m.border_width_m
-        << "quad_decimate" << m.quad_decimate << "stable_frames" << m.stable_frames;
+    // cv::write, not <<, for free text: operator<< takes a value that begins with '[', ']',
+    // '{' or '}' as a structure bracket, and the save fails (fuzz_manifest, session 4).
+    cv::write(out, "name", m.name);
+    cv::write(out, "camera", m.camera_file);
+    out << "start_fen" << m.start_fen << "square_size_m" << m.square_size_m
+        << "border_width_m" << m.border_width_m << "quad_decimate" << m.quad_decimate << "stable_frames" << m.stable_frames;
     out << "frames" << m.frames;
     out << "promotions" << m.promotions;
     out << "expected_uci" << m.expected_uci;
