@@ -231,16 +231,26 @@ double wall_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+/// One read_state() while the emulator's serving thread is stalled for stall_ms, and the wall
+/// time it took.
+struct TimedRead {
+  decltype(std::declval<Rig&>().arm->read_state()) st;
+  double waited = 0.0;
+};
+TimedRead read_during_stall(Rig& rig, int stall_ms) {
+  EmulatorTestAccess::stall_serving_thread(*rig.emu, stall_ms);
+  std::this_thread::sleep_for(30ms);  // the thread wakes (<= 20 ms) and stalls
+  const auto t0 = Clock::now();
+  auto st = rig.arm->read_state();
+  return {std::move(st), wall_since(t0)};
+}
+
 }  // namespace
 
 TEST_CASE("SimClock: a 600 ms stall of the emulator thread is no reply timeout (arm at rest)") {
   Rig rig = sim_rig(true);  // default reply timeout: 200 ms
   REQUIRE(rig.arm->read_state());
-  EmulatorTestAccess::stall_serving_thread(*rig.emu, 600);
-  std::this_thread::sleep_for(30ms);  // the thread wakes (<= 20 ms) and stalls
-  const auto t0 = Clock::now();
-  auto st = rig.arm->read_state();
-  const double waited = wall_since(t0);
+  auto [st, waited] = read_during_stall(rig, 600);
   REQUIRE_MESSAGE(st, (st ? "" : st.error().message));
   CHECK(waited > 0.3);  // the reply really came late, far beyond the 200 ms
   CHECK(st->q.size() == 6);
@@ -269,11 +279,7 @@ TEST_CASE("SimClock: a 500 ms emulator stall during a stream with the 200 ms tim
 TEST_CASE("SimClock: on the wall clock (hardware path) the same emulator stall is a timeout") {
   Rig rig = sim_rig(false);
   REQUIRE(rig.arm->read_state());
-  EmulatorTestAccess::stall_serving_thread(*rig.emu, 800);
-  std::this_thread::sleep_for(30ms);
-  const auto t0 = Clock::now();
-  auto st = rig.arm->read_state();
-  const double waited = wall_since(t0);
+  auto [st, waited] = read_during_stall(rig, 800);
   REQUIRE_FALSE(st);
   CHECK(st.error().code == DriverErrorCode::kTimeout);
   CHECK(st.error().message.find("within 200 ms") != std::string::npos);
@@ -311,11 +317,7 @@ TEST_CASE("SimClock: an emulator that stops serving times out by the wall-clock 
   co.time_scale = eo.time_scale;
   co.simulation_clock = rig.emu->simulation_clock();
   REQUIRE(rig.arm->connect(rig.emu->device_path(), co));
-  EmulatorTestAccess::stall_serving_thread(*rig.emu, 1500);  // the world stands still
-  std::this_thread::sleep_for(30ms);
-  const auto t0 = Clock::now();
-  auto st = rig.arm->read_state();
-  const double waited = wall_since(t0);
+  auto [st, waited] = read_during_stall(rig, 1500);  // the world stands still
   REQUIRE_FALSE(st);
   CHECK(st.error().code == DriverErrorCode::kTimeout);
   CHECK(st.error().message.find("backstop") != std::string::npos);
