@@ -65,25 +65,25 @@ GripperOutcome World::gripper(double opening_m, const Eigen::VectorXd& q) {
   out.p_BG = X_RB_.inverse() * X_RG.translation();
   const double x = out.p_BG.x(), y = out.p_BG.y(), z = out.p_BG.z();
   constexpr double kSqueeze = 0.0005;  // jaws this close to the grasp diameter hold the piece
+  const bool narrowing = opening_m < opening_m_ - kSqueeze;
+  opening_m_ = opening_m;
   bool closing = false;
+  // The fingers close around a piece whose axis is within the finger clearance of the tool
+  // axis (and, below, whose body spans the tool height).
+  const int i = held_ ? -1 : find_piece_near(x, y, 0.006);
   if (held_) {
     closing = opening_m <= geometry_.piece(held_->piece.type).grasp_diameter_m + kSqueeze;
-  } else {
-    const int near = find_piece_near(x, y, 0.006);
-    closing = near >= 0 &&
-              opening_m <= geometry_.piece(pieces_[static_cast<std::size_t>(near)].piece.type)
+  } else if (i >= 0) {
+    closing = opening_m <= geometry_.piece(pieces_[static_cast<std::size_t>(i)].piece.type)
                                    .grasp_diameter_m + kSqueeze;
+  } else if (narrowing) {
+    out.closed = true;
+    out.note = "closed on nothing at " + fmt_xy(out.p_BG);
+    return out;
   }
   out.closed = closing;
   if (closing) {
     if (held_) return out;  // still holding
-    // The fingers close around a piece whose axis is within the finger clearance of the tool
-    // axis and whose body spans the tool height.
-    const int i = find_piece_near(x, y, 0.006);
-    if (i < 0) {
-      out.note = "closed on nothing at " + fmt_xy(out.p_BG);
-      return out;
-    }
     const vision::PhysicalPiece& p = pieces_[static_cast<std::size_t>(i)];
     const board::PieceDimensions& dim = geometry_.piece(p.piece.type);
     if (!p.upright || z < 0.0 || z > dim.height_m) {

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -45,7 +46,8 @@ class World {
 
   /// The arm's gripper jaws moved to an inner opening of `opening_m` [m] with the arm at
   /// joints `q` [rad]: jaws closing to a piece's grasp diameter around it grasp it, jaws
-  /// opening wider than the held piece release it.
+  /// opening wider than the held piece release it; jaws closing with no piece between them
+  /// are reported ("closed on nothing").
   GripperOutcome gripper(double opening_m, const Eigen::VectorXd& q);
 
   /// The simulated person plays `move` in `before`: lifts the piece (and a captured piece,
@@ -93,6 +95,7 @@ class World {
   std::optional<vision::PhysicalPiece> held_;
   std::optional<vision::Occluder> occluder_;
   int person_side_slots_used_ = 0;
+  double opening_m_ = std::numeric_limits<double>::infinity();  ///< the jaws' last opening [m]
 };
 
 }  // namespace chessarm::app::sim
