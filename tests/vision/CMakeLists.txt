@@ -13,5 +13,6 @@ chessarm_add_test(vision
     render_test.cpp
     perception_test.cpp
     board_accuracy_test.cpp
+    squares_lying_test.cpp
   DEPS chessarm::vision
 )

@@ -22,6 +22,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -107,6 +108,71 @@ SquareReference make_reference(const cv::Mat& image, const CameraModel& camera,
                                const Eigen::Isometry3d& X_CB,
                                const board::BoardGeometry& geometry,
                                const board::Position& position, const SquareOptions& options = {});
+
+/// Which piece stands on each square, indexed by board::Square::index() (a position's
+/// occupancy, or the simulated world's ground truth).
+using SquarePieces = std::array<std::optional<board::Piece>, 64>;
+
+/// The occupancy of `position` as SquarePieces.
+SquarePieces square_pieces(const board::Position& position);
+
+struct LyingOptions {
+  /// How far a standing piece may stand off its square centre [m]: its predicted silhouette
+  /// grows by this much.
+  double placement_tolerance_m = 0.003;
+  /// Fraction of the tested body points of the best lying hypothesis that must show the
+  /// piece's colour for the piece to be reported lying.
+  double min_hit_fraction = 0.8;
+  /// Fewest body points outside every standing silhouette for a hypothesis to be scored.
+  int min_points = 4;
+  /// Base ring (see lying_scores): the fraction of its visible points that must show the
+  /// board, and the fewest visible points for it to count.
+  double min_base_board_fraction = 0.2;
+  int min_base_points = 8;
+  /// @throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// The best "lying on its side" hypothesis for one occupied square.
+struct LyingScore {
+  board::Square square;
+  /// Direction in which the top of the lying piece points, from +x_B toward +y_B [rad].
+  double yaw_rad = 0.0;
+  int hits = 0;    ///< body points showing the piece's colour
+  int points = 0;  ///< body points tested (outside every standing piece's silhouette)
+  double fraction() const { return points > 0 ? static_cast<double>(hits) / points : 0.0; }
+  int base_points = 0;  ///< visible points of the base ring
+  int base_board = 0;   ///< base ring points showing the board
+  /// Whether these scores say the piece lies (either test, thresholds from `options`).
+  bool lying(const LyingOptions& options) const;
+};
+
+/// For every occupied square of `pieces`, the yaw at which a piece of that type and colour
+/// lying on its side with its middle on the square centre best explains the image. Each
+/// hypothesis is tested at points inside the lying body (its axis, at the height of the base
+/// radius, and its base disc) whose pixels lie outside the predicted silhouette of every
+/// standing piece of `pieces` (a cylinder of the base radius up to 0.16 x the height, then
+/// 0.85 x the base radius -- 1.2 x for a knight's head -- up to the height, both grown by
+/// `placement_tolerance_m`): a piece standing where `pieces` says can never cover those
+/// pixels, a lying one must. Squares without any testable point have points == 0.
+/// Second test, the base ring: 24 ground points at (base radius - tolerance - 1 mm) around
+/// the square centre, not inside another piece's silhouette. All of them are under a standing
+/// piece's base; beside a lying piece's body some show the board (it catches a short piece
+/// lying toward an oblique camera, whose body hides inside the standing silhouette).
+/// @param X_CB  board pose: board frame B in camera frame C [m]
+/// @throws std::invalid_argument for a bad image or options.
+std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& camera,
+                                     const Eigen::Isometry3d& X_CB,
+                                     const board::BoardGeometry& geometry,
+                                     const SquarePieces& pieces, const LyingOptions& options = {});
+
+/// The squares of `pieces` whose piece lies on its side instead of standing (the scores of
+/// lying_scores for which LyingScore::lying holds), nearest to the camera first.
+std::vector<LyingScore> find_lying_pieces(const cv::Mat& image, const CameraModel& camera,
+                                          const Eigen::Isometry3d& X_CB,
+                                          const board::BoardGeometry& geometry,
+                                          const SquarePieces& pieces,
+                                          const LyingOptions& options = {});
 
 /// The top-down rectified image of the playing area plus its border, `px_per_square` pixels per
 /// square, rank 8 at the top and the a-file on the left (a diagram view).
