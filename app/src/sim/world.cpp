@@ -166,16 +166,24 @@ void World::person_move(const board::Position& before, const board::Move& move,
   }
 }
 
-bool World::knock_over(Square square) {
+bool World::knock_over(Square square, bool in_place) {
   const board::Point3 c = geometry_.p_BS(square);
   const int i = find_piece_near(c.x, c.y, geometry_.square_size_m / 2);
   if (i < 0) return false;
   vision::PhysicalPiece& p = pieces_[static_cast<std::size_t>(i)];
   p.upright = false;
   p.yaw_rad = std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng_);
+  if (in_place) {
+    // Tipped over where it stood: its middle over the square centre, its base half a height
+    // behind: the occupancy reading still sees a piece on the square, vision::find_lying_pieces
+    // sees that it lies.
+    const double h = 0.5 * geometry_.piece(p.piece.type).height_m;
+    p.x_m = c.x - h * std::cos(p.yaw_rad);
+    p.y_m = c.y - h * std::sin(p.yaw_rad);
+    return true;
+  }
   // Knocked off its square: the base slides about one square in the direction it falls
-  // (reversed when that leaves the board). A piece that tips over in place, base still on its
-  // square, is not what this fault models: the camera reads it as standing (docs/soak.md).
+  // (reversed when that leaves the board).
   const double d = geometry_.square_size_m;
   for (double sign : {1.0, -1.0}) {
     const double x = c.x + sign * d * std::cos(p.yaw_rad), y = c.y + sign * d * std::sin(p.yaw_rad);

@@ -57,9 +57,10 @@ class World {
   void person_move(const board::Position& before, const board::Move& move,
                    double placement_noise_m = 0.002);
 
-  /// Knocks the piece on `square` over and about one square off it, lying (fault injection).
+  /// Knocks the piece on `square` over and about one square off it, lying (fault injection);
+  /// `in_place`: it tips over where it stands, lying with its middle on the square centre.
   /// False when the square is empty.
-  bool knock_over(board::Square square);
+  bool knock_over(board::Square square, bool in_place = false);
   /// Puts every piece back upright on its square as in `position`, keeping the tray (the
   /// person fixing the board after the program reported a problem).
   void fix_board(const board::Position& position);
