@@ -46,7 +46,7 @@ double seconds_since(Clock::time_point t0) {
 }
 
 const char* kFaultKinds[] = {"engine-crash", "engine-hang", "garble",    "drop", "disconnect",
-                             "estop",        "cover-tag",   "knock",     "hand"};
+                             "estop",        "cover-tag",   "knock",     "hand", "tip"};
 
 /// Failure that ends the session (the record stays resumable).
 struct Abort {
@@ -346,13 +346,22 @@ class Session {
   void await_position(const Position& position, Sighting view, const std::string& what) {
     const auto want = vision::SquareObservations::from_position(position);
     for (int attempt = 0;; ++attempt) {
+      std::string diff;
       if (view.squares.to_string() == want.to_string()) {
-        eyes_->learn(view, position);
-        reference_ = view.squares;
-        last_view_ = view;
-        return;
+        // The right squares are occupied; a piece tipped over in place still occupies its square.
+        for (const auto& l : vision::find_lying_pieces(view.image, camera_model_, view.pose.X_CB,
+                                                       pcfg_.board, vision::square_pieces(position))) {
+          diff += (diff.empty() ? "piece lying on " : ", ") + l.square.to_string();
+        }
+        if (diff.empty()) {
+          eyes_->learn(view, position);
+          reference_ = view.squares;
+          last_view_ = view;
+          return;
+        }
+      } else {
+        diff = occupancy_diff(want, view.squares);
       }
-      const std::string diff = occupancy_diff(want, view.squares);
       out_ << "board: does not show the " << what << " (" << diff << "); please fix it\n";
       diagnostics_["board_fixes"].push_back(diff);
       if (attempt >= 2 && person_confirms_board(position, diff)) {
@@ -803,6 +812,10 @@ class Session {
     if (fault_at("knock", ply) && world_) {
       world_->knock_over(r.move.to);
       diagnostics_["fault"] = "knock";
+    }
+    if (fault_at("tip", ply) && world_) {
+      world_->knock_over(r.move.to, /*in_place=*/true);
+      diagnostics_["fault"] = "tip";
     }
     t0 = Clock::now();
     Sighting view = look_stable(sim_camera() ? 40 : 100000, "checking the arm's move");
