@@ -211,6 +211,21 @@ TEST_CASE("Play: engine crash, serial garble, a covered tag and a knocked-over p
   check_record(d / "game");
 }
 
+TEST_CASE("Play: a piece tipped over on its own square is reported lying and fixed before the game goes on") {
+  const fs::path d = scratch("tip");
+  const Run r = run(game_args(d, {"--max-plies", "3", "--inject", "tip@2"}), d / "log.txt");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 5);  // the ply limit, after 3 plies
+  // The arm's piece lies with its middle on its target square: every square reads as expected,
+  // only the lying cue tells.
+  CHECK(r.output.find("does not show the position after") != std::string::npos);
+  CHECK(r.output.find("(piece lying on ") != std::string::npos);
+  CHECK(slurp(d / "game" / "journal.jsonl").find("\"board_fixes\":[\"piece lying on ") !=
+        std::string::npos);
+  CHECK(journal_moves(d / "game").size() == 3);
+  check_record(d / "game");
+}
+
 // The kill moment is random (seeded) within the observed life of the game, so it does not
 // depend on how fast this build runs (a sanitized binary is several times slower): a ply
 // k in [0, 10) and a fraction f in [0, 1); the game is killed once k plies are journalled, f
