@@ -61,7 +61,7 @@ void BM_Cycle_MV_JP(benchmark::State& state) {
 BENCHMARK(BM_Cycle_MV_JP)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 void BM_Stream(benchmark::State& state) {
-  const double rate = static_cast<double>(state.range(0));
+  const auto rate = static_cast<double>(state.range(0));
   FirmwareEmulator emu(sim());
   auto arm = make_arm_driver(Protocol::kRos21);
   if (!arm->connect(emu.device_path(), {})) state.SkipWithError("connect failed");

@@ -72,7 +72,7 @@ void BM_Trig_6sincos(benchmark::State& st) {
   for (auto _ : st) {
     const State& s = S[k++ & (kPool - 1)];
     double acc = 0;
-    for (int i = 0; i < 6; ++i) acc += std::sin(s.q[i]) + std::cos(s.q[i]);
+    for (const double qi : s.q) acc += std::sin(qi) + std::cos(qi);
     benchmark::DoNotOptimize(acc);
   }
 }

@@ -30,8 +30,8 @@ const RobotModel& model() {
 
 KDL::Frame to_kdl(const Eigen::Isometry3d& X) {
   const Eigen::Matrix3d& R = X.linear();
-  return KDL::Frame(KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
-                    KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z()));
+  return {KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
+          KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z())};
 }
 
 // The same chain in KDL: a fixed segment to link frame 1, then per joint "rotate about z of the
@@ -43,7 +43,7 @@ KDL::Chain kdl_chain() {
   const auto& T = m.link_parent_offsets();
   c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), to_kdl(T[0])));
   for (int i = 0; i < m.dof(); ++i) {
-    const Eigen::Isometry3d next = i + 1 < m.dof() ? T[static_cast<size_t>(i + 1)] : m.flange_in_last_link() * m.X_EG();
+    const Eigen::Isometry3d next = i + 1 < m.dof() ? T[static_cast<size_t>(i) + 1] : m.flange_in_last_link() * m.X_EG();
     c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), to_kdl(next)));
   }
   return c;

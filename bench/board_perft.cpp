@@ -145,7 +145,7 @@ void BM_PerftVsStockfish(benchmark::State& state, const char* fen, int depth) {
     state.counters["nps"] = nps;
     state.counters["sf_nps"] = sf_nps;
     state.counters["ratio"] = nps / sf_nps;
-    state.counters["nodes"] = static_cast<double>(ours_nodes / state.iterations());
+    state.counters["nodes"] = static_cast<double>(ours_nodes) / static_cast<double>(state.iterations());
     if (sf_cpu > 0 && ours_cpu > 0) {
       state.counters["ratio_cpu"] =
           (static_cast<double>(ours_nodes) / ours_cpu) / (static_cast<double>(sf_nodes) / sf_cpu);

@@ -47,7 +47,7 @@ void BM_GoDepth1Overhead(benchmark::State& state) {
       state.SkipWithError(r.error().message.c_str());
       return;
     }
-    const double wall = static_cast<double>(r->wall_time.count());
+    const auto wall = static_cast<double>(r->wall_time.count());
     const double reported = 1000.0 * static_cast<double>(r->engine_time_ms.value_or(0));
     const double overhead = std::max(0.0, wall - reported);
     wall_us += wall;
@@ -55,7 +55,7 @@ void BM_GoDepth1Overhead(benchmark::State& state) {
     overhead_us_sum += overhead;
     state.SetIterationTime(overhead * 1e-6);
   }
-  const double n = static_cast<double>(state.iterations());
+  const auto n = static_cast<double>(state.iterations());
   state.counters["wall_us"] = wall_us / n;
   state.counters["engine_reported_us"] = engine_us / n;
   state.counters["overhead_us"] = overhead_us_sum / n;

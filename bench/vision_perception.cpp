@@ -49,8 +49,8 @@ const Frame& frame() {
 void BM_Locate(benchmark::State& state) {
   const Frame& f = frame();
   TagDetectorOptions o;
-  o.quad_decimate = state.range(0) / 10.0;
-  o.quad_sigma = state.range(1) / 10.0;
+  o.quad_decimate = static_cast<double>(state.range(0)) / 10.0;
+  o.quad_sigma = static_cast<double>(state.range(1)) / 10.0;
   TagDetector det(o);
   size_t tags = 0;
   double err = 0;
@@ -87,8 +87,8 @@ BENCHMARK(BM_Classify)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAgg
 void BM_LocateAndClassify(benchmark::State& state) {
   const Frame& f = frame();
   TagDetectorOptions o;
-  o.quad_decimate = state.range(0) / 10.0;
-  o.quad_sigma = state.range(1) / 10.0;
+  o.quad_decimate = static_cast<double>(state.range(0)) / 10.0;
+  o.quad_sigma = static_cast<double>(state.range(1)) / 10.0;
   TagDetector det(o);
   for (auto _ : state) {
     auto pose = locate_board(f.image, f.camera, f.geometry, det);

@@ -17,7 +17,7 @@ std::string temp_path(const char* suffix) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size > 16 * 1024) return 0;
+  if (size > std::size_t{16} * 1024) return 0;
   static const std::string path = temp_path("_camera.yaml");
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();

@@ -13,7 +13,7 @@
 #include "config/app_config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size > 16 * 1024) return 0;
+  if (size > std::size_t{16} * 1024) return 0;
   static const std::string path = "/tmp/chessarm_fuzz_" + std::to_string(::getpid()) + "_config.yaml";
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();

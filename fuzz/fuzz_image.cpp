@@ -10,7 +10,7 @@
 #include "chessarm/vision/tags.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size > 256 * 1024) return 0;
+  if (size > std::size_t{256} * 1024) return 0;
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   auto image = chessarm::vision::decode_image(bytes);
   if (!image) return 0;
@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       static_cast<long long>(image->cols) * image->rows > chessarm::vision::kMaxImagePixels) {
     std::abort();
   }
-  if (static_cast<long long>(image->cols) * image->rows <= 640 * 480) {
+  if (static_cast<long long>(image->cols) * image->rows <= 640LL * 480) {
     static const chessarm::vision::TagDetector detector;
     (void)detector.detect(*image);
   }

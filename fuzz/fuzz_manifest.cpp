@@ -12,9 +12,9 @@
 #include "chessarm/vision/replay.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size > 16 * 1024) return 0;
+  if (size > std::size_t{16} * 1024) return 0;
   static const std::string dir = [] {
-    const std::string d = "/tmp/chessarm_fuzz_" + std::to_string(::getpid()) + "_replay";
+    std::string d = "/tmp/chessarm_fuzz_" + std::to_string(::getpid()) + "_replay";
     std::filesystem::create_directories(d);
     return d;
   }();

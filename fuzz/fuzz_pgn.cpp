@@ -16,7 +16,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace chessarm::board;
-  if (size > 64 * 1024) return 0;  // keep executions fast; files of this size are covered by tests
+  if (size > std::size_t{64} * 1024) return 0;  // keep executions fast; files of this size are covered by tests
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   for (const auto& r : read_pgn(text)) {
     if (!r.game) continue;

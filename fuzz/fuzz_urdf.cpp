@@ -9,7 +9,7 @@
 #include "chessarm/arm/robot_model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size > 32 * 1024) return 0;
+  if (size > std::size_t{32} * 1024) return 0;
   const std::string xml(reinterpret_cast<const char*>(data), size);
   try {
     const auto model = chessarm::arm::RobotModel::from_urdf_string(xml, {}, "<fuzz>");

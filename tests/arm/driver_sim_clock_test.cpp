@@ -250,9 +250,10 @@ TimedRead read_during_stall(Rig& rig, int stall_ms) {
 TEST_CASE("SimClock: a 600 ms stall of the emulator thread is no reply timeout (arm at rest)") {
   Rig rig = sim_rig(true);  // default reply timeout: 200 ms
   REQUIRE(rig.arm->read_state());
-  auto [st, waited] = read_during_stall(rig, 600);
+  const TimedRead read = read_during_stall(rig, 600);
+  const auto& st = read.st;  // not a structured binding: clang 14 cannot capture one in a lambda
   REQUIRE_MESSAGE(st, (st ? "" : st.error().message));
-  CHECK(waited > 0.3);  // the reply really came late, far beyond the 200 ms
+  CHECK(read.waited > 0.3);  // the reply really came late, far beyond the 200 ms
   CHECK(st->q.size() == 6);
 }
 

@@ -24,7 +24,7 @@ struct Rig {
 };
 
 /// An emulator and a driver of the same protocol, connected (check `status`).
-inline Rig make_rig(EmulatorOptions eo, Status<DriverError>* status = nullptr,
+inline Rig make_rig(const EmulatorOptions& eo, Status<DriverError>* status = nullptr,
                     ConnectOptions co = {}) {
   Rig r;
   r.emu = std::make_unique<FirmwareEmulator>(eo);

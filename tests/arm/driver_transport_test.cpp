@@ -1,11 +1,11 @@
 // SerialTransport on real pseudo-terminals: framing, bounds, timeouts, exclusivity, hang-up.
 #include <doctest/doctest.h>
 #include <fcntl.h>
-#include <stdlib.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <memory>
 #include <string>
 

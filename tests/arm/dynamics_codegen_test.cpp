@@ -190,6 +190,7 @@ TEST_CASE("Codegen trace: the graph evaluates to the double instantiation of the
   std::vector<Sym> tau(static_cast<std::size_t>(n));
   detail::rne<Sym>(dyn.params(), q.data(), qd.data(), qdd.data(), grav, nullptr, tau.data());
   std::vector<int> roots;
+  roots.reserve(tau.size());
   for (const Sym& t : tau) roots.push_back(t.id);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> U(-1, 1);
@@ -199,7 +200,7 @@ TEST_CASE("Codegen trace: the graph evaluates to the double instantiation of the
     const std::vector<double> sym = g.evaluate(roots, in);
     double ref[12];
     const double gr[3] = {0, 0, -kStandardGravity};
-    dyn.inverse_dynamics(in.data(), in.data() + n, in.data() + 2 * n, gr, nullptr, ref);
+    dyn.inverse_dynamics(in.data(), in.data() + n, in.data() + std::ptrdiff_t{2} * n, gr, nullptr, ref);
     CHECK(rel_err(sym.data(), ref, n) < 1e-13);
   }
 }

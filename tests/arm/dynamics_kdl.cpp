@@ -1,6 +1,7 @@
 #include "dynamics_kdl.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <kdl/frames.hpp>
 #include <kdl/joint.hpp>
 #include <kdl/rigidbodyinertia.hpp>
@@ -16,18 +17,18 @@ namespace {
 KDL::Frame to_kdl(const urdf::Pose& p) {
   double x, y, z, w;
   p.rotation.getQuaternion(x, y, z, w);
-  return KDL::Frame(KDL::Rotation::Quaternion(x, y, z, w),
-                    KDL::Vector(p.position.x, p.position.y, p.position.z));
+  return {KDL::Rotation::Quaternion(x, y, z, w),
+          KDL::Vector(p.position.x, p.position.y, p.position.z)};
 }
 
 KDL::Frame to_kdl(const Eigen::Isometry3d& X) {
   const Eigen::Matrix3d& R = X.linear();
-  return KDL::Frame(KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0),
-                                  R(2, 1), R(2, 2)),
-                    KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z()));
+  return {KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1),
+                        R(2, 2)),
+          KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z())};
 }
 
-KDL::Vector to_kdl(const Eigen::Vector3d& v) { return KDL::Vector(v.x(), v.y(), v.z()); }
+KDL::Vector to_kdl(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // Inertia of a URDF link in its own frame: COM at origin.p, tensor rotated by origin.M.
 KDL::RigidBodyInertia to_kdl(const urdf::InertialSharedPtr& in) {
@@ -56,9 +57,10 @@ KDL::Chain kdl_chain_from_urdf(const std::string& path, const std::string& base,
     link = link->getParent();
   }
   if (!link) throw std::runtime_error("kdl_chain_from_urdf: " + tip + " is not below " + base);
+  std::reverse(links.begin(), links.end());  // base to tip
   KDL::Chain chain;
-  for (auto it = links.rbegin(); it != links.rend(); ++it) {
-    const urdf::JointSharedPtr& j = (*it)->parent_joint;
+  for (const urdf::LinkConstSharedPtr& l : links) {
+    const urdf::JointSharedPtr& j = l->parent_joint;
     const KDL::Frame F = to_kdl(j->parent_to_joint_origin_transform);
     const KDL::Vector axis = F.M * KDL::Vector(j->axis.x, j->axis.y, j->axis.z);
     KDL::Joint joint(j->name, KDL::Joint::None);
@@ -67,7 +69,7 @@ KDL::Chain kdl_chain_from_urdf(const std::string& path, const std::string& base,
     } else if (j->type == urdf::Joint::PRISMATIC) {
       joint = KDL::Joint(j->name, F.p, axis, KDL::Joint::TransAxis);
     }
-    chain.addSegment(KDL::Segment((*it)->name, joint, F, to_kdl((*it)->inertial)));
+    chain.addSegment(KDL::Segment(l->name, joint, F, to_kdl(l->inertial)));
   }
   return chain;
 }

@@ -58,7 +58,7 @@ KDL::JntArray jnt(const Eigen::VectorXd& v) {
 // KDL's f_ext is the wrench the environment exerts on the segment, as KDL::Wrench(force,
 // torque); ours is the wrench the flange exerts on the environment, (moment, force).
 KDL::Wrench to_kdl_external(const Vector6d& w) {
-  return KDL::Wrench(KDL::Vector(-w(3), -w(4), -w(5)), KDL::Vector(-w(0), -w(1), -w(2)));
+  return {KDL::Vector(-w(3), -w(4), -w(5)), KDL::Vector(-w(0), -w(1), -w(2))};
 }
 
 void compare_with_kdl(const RobotModel& model, const KDL::Chain& chain, unsigned seed) {
@@ -82,7 +82,7 @@ void compare_with_kdl(const RobotModel& model, const KDL::Chain& chain, unsigned
     REQUIRE(id.CartToJnt(jnt(q), jnt(qd), jnt(qdd), f, kt) >= 0);
     worst_tau = std::max(worst_tau, rel_err(tau, kt.data));
 
-    KDL::JntSpaceInertiaMatrix H(static_cast<unsigned>(n));
+    KDL::JntSpaceInertiaMatrix H(n);
     REQUIRE(dp.JntToMass(jnt(q), H) >= 0);
     worst_M = std::max(worst_M, rel_err(dyn.mass_matrix(q), H.data));
 

@@ -59,7 +59,7 @@ TEST_CASE("Link poses: chain of link frames ends at the flange and matches the D
     CHECK(pose_distance(poses[5] * m.flange_in_last_link(), fk(m, q)) < 1e-12);
     for (int i = 0; i < 6; ++i) {
       DhTable partial = dh;
-      partial.rows.resize(static_cast<size_t>(i + 1));
+      partial.rows.resize(static_cast<size_t>(i) + 1);
       CHECK(pose_distance(poses[static_cast<size_t>(i)], fk_dh(partial, q.head(i + 1))) < 1e-12);
     }
     CHECK(pose_distance(fk_tool(m, q), fk(m, q) * m.X_EG()) < 1e-15);

@@ -156,7 +156,7 @@ TEST_CASE("Fen: whatever passes validation is safe for the move generator (seede
   int accepted = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     std::string board[8];
-    for (int r = 0; r < 8; ++r) board[r] = "........";
+    for (std::string& row : board) row = "........";
     const int n = 2 + static_cast<int>(rng() % 14);
     for (int i = 0; i < n; ++i) board[rng() % 8][rng() % 8] = letters[rng() % letters.size()];
     // Usually give each side one king so some boards pass.

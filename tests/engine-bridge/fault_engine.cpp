@@ -24,11 +24,11 @@
 // Every mode except hang_uci/crash_start answers uci with id + options:
 //   Hash (spin 1..1024), Style (combo Solid/Normal/Risky), Ponder (check), MultiPV (spin 1..4)
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>

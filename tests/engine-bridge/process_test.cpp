@@ -39,7 +39,7 @@ TEST_CASE("Process: resolve finds names on PATH and in /usr/games, reports missi
 }
 
 TEST_CASE("Process: lines, CRLF, EOF, exit status and stderr tail") {
-  auto p = sh("printf 'hello\\r\\nworld\\n'; echo oops >&2; printf 'tail'; exit 5");
+  auto p = sh(R"(printf 'hello\r\nworld\n'; echo oops >&2; printf 'tail'; exit 5)");
   const pid_t pid = p->pid();
   const auto deadline = Clock::now() + 2s;
   CHECK(*p->read_line(deadline) == "hello");

@@ -3,7 +3,7 @@
 
 #include <doctest/doctest.h>
 
-#include <signal.h>
+#include <csignal>
 
 #include "chessarm/board/notation.hpp"
 #include "chessarm/engine/engine.hpp"

@@ -1,12 +1,12 @@
 #pragma once
 // Helpers shared by the engine-bridge tests: paths of the peers and "no child survives" checks.
 
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <fstream>
 #include <string>
 
@@ -35,7 +35,7 @@ inline double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 inline std::string read_file(const std::string& path) {
   std::ifstream f(path);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
 }
 
 inline int count_occurrences(const std::string& text, const std::string& needle) {
