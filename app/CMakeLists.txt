@@ -32,6 +32,7 @@ add_library(chessarm_app STATIC
   src/play/camera_source.cpp
   src/play/eyes.cpp
   src/play/opponent.cpp
+  src/play/hand_eye_view.cpp
   src/play/hand_eye_flow.cpp
   src/play/show.cpp
   src/play/game.cpp

@@ -58,7 +58,41 @@ Expected<arm::JointTrajectory, PlanError> transit(const PlannerConfig& config, S
   return std::move(*traj);
 }
 
+// Empty if `tool` is a usable shape and pose, else why not.
+std::string tool_problem(const HeldTool& tool) {
+  const Shape& s = tool.shape;
+  const int used = s.kind == Shape::Kind::kBox      ? 3
+                   : s.kind == Shape::Kind::kSphere ? 1
+                                                    : 2;
+  for (int i = 0; i < used; ++i) {
+    if (!(std::isfinite(s.dims[i]) && s.dims[i] > 0)) return "needs finite sizes > 0";
+  }
+  const Eigen::Matrix3d& R = tool.X_GS.linear();
+  if (!tool.X_GS.matrix().allFinite() || !(R.transpose() * R).isIdentity(1e-9) ||
+      R.determinant() < 0) {
+    return "its pose X_GS must be a finite rigid transform";
+  }
+  return "";
+}
+
 }  // namespace
+
+HeldTool HeldTool::cylinder(std::string name, double radius_m, double z_top_G, double z_bottom_G) {
+  HeldTool t;
+  t.name = std::move(name);
+  t.shape = Shape::cylinder(radius_m, z_bottom_G - z_top_G);
+  t.X_GS.translation() = Eigen::Vector3d(0, 0, 0.5 * (z_top_G + z_bottom_G));
+  return t;
+}
+
+HeldTool HeldTool::box(std::string name, const Eigen::Vector3d& size_m,
+                       const Eigen::Isometry3d& X_GS) {
+  HeldTool t;
+  t.name = std::move(name);
+  t.shape = Shape::box(size_m.x(), size_m.y(), size_m.z());
+  t.X_GS = X_GS;
+  return t;
+}
 
 Expected<arm::JointTrajectory, PlanError> plan_joint_motion(
     const PlannerConfig& config, const board::Position& position, const Eigen::VectorXd& q0,
@@ -67,17 +101,13 @@ Expected<arm::JointTrajectory, PlanError> plan_joint_motion(
   if (q0.size() != n || q1.size() != n) {
     return fail(Code::kBadInput, "joint vectors must have " + std::to_string(n) + " entries");
   }
-  if (tool && !(std::isfinite(tool->radius_m) && tool->radius_m > 0 &&
-                std::isfinite(tool->z_top_G) && std::isfinite(tool->z_bottom_G) &&
-                tool->z_bottom_G > tool->z_top_G)) {
-    return fail(Code::kBadInput, "held tool '" + tool->name +
-                                     "': needs a finite radius > 0 and z_bottom_G > z_top_G");
+  if (tool) {
+    if (const std::string why = tool_problem(*tool); !why.empty()) {
+      return fail(Code::kBadInput, "held tool '" + tool->name + "': " + why);
+    }
   }
   SceneState s = build(config, position);
-  if (tool) {
-    s.scene.attach(tool->name, tool->radius_m, tool->z_top_G, tool->z_bottom_G,
-                   /*may_touch_supports=*/false);
-  }
+  if (tool) s.scene.attach(tool->name, tool->shape, tool->X_GS, /*may_touch_supports=*/false);
   if ((q1 - q0).cwiseAbs().maxCoeff() < 1e-9) {
     arm::JointTrajectory still;
     still.points.push_back({0.0, q0, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)});

@@ -154,7 +154,43 @@ double distance_pair(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd
   return fcl::distance(&a, &b, req, res);
 }
 
+// Tool frame G from the link poses (the last link's frame, its home offset to the flange, X_EG).
+Eigen::Isometry3d tool_pose(const arm::RobotModel& model,
+                            const std::vector<Eigen::Isometry3d>& X_RL) {
+  return X_RL.back() * (model.link_home_poses().back().inverse() * model.flange_home_pose()) *
+         model.X_EG();
+}
+
+Eigen::Isometry3d body_pose(const RobotBody& b, const std::vector<Eigen::Isometry3d>& X_RL,
+                            const Eigen::Isometry3d& X_RG, double opening) {
+  Eigen::Isometry3d X_FS = b.X_FS;
+  if (b.finger_side != 0) {
+    X_FS.translation().y() += b.finger_side * (0.5 * opening + 0.5 * b.shape.dims.y());
+  }
+  switch (b.frame) {
+    case BodyFrame::kBase:
+      return X_FS;
+    case BodyFrame::kLink:
+      return X_RL[static_cast<std::size_t>(b.link)] * X_FS;
+    case BodyFrame::kTool:
+      return X_RG * X_FS;
+  }
+  return X_FS;
+}
+
 }  // namespace
+
+std::vector<Eigen::Isometry3d> robot_body_poses(const arm::RobotModel& model,
+                                                const std::vector<RobotBody>& bodies,
+                                                const Eigen::VectorXd& q, double finger_opening_m) {
+  CHESSARM_ASSERT(q.size() == model.dof());
+  const std::vector<Eigen::Isometry3d> X_RL = arm::link_poses(model, q);
+  const Eigen::Isometry3d X_RG = tool_pose(model, X_RL);
+  std::vector<Eigen::Isometry3d> poses;
+  poses.reserve(bodies.size());
+  for (const RobotBody& b : bodies) poses.push_back(body_pose(b, X_RL, X_RG, finger_opening_m));
+  return poses;
+}
 
 std::pair<Shape, Eigen::Isometry3d> capsule_between(const Eigen::Vector3d& a,
                                                     const Eigen::Vector3d& b, double radius) {
@@ -308,30 +344,12 @@ struct CollisionScene::Impl {
     return b;
   }
 
-  Eigen::Isometry3d body_pose(const Body& b) const {
-    Eigen::Isometry3d X_FS = b.spec.X_FS;
-    if (b.spec.finger_side != 0) {
-      X_FS.translation().y() +=
-          b.spec.finger_side * (0.5 * opening + 0.5 * b.spec.shape.dims.y());
-    }
-    switch (b.spec.frame) {
-      case BodyFrame::kBase:
-        return X_FS;
-      case BodyFrame::kLink:
-        return X_RL[b.spec.link] * X_FS;
-      case BodyFrame::kTool:
-        return X_RG * X_FS;
-    }
-    return X_FS;
-  }
-
   void update(const Eigen::VectorXd& q) {
     CHESSARM_ASSERT(q.size() == model.dof());
     X_RL = arm::link_poses(model, q);
-    X_RG = X_RL.back() * (model.link_home_poses().back().inverse() * model.flange_home_pose()) *
-           model.X_EG();
+    X_RG = tool_pose(model, X_RL);
     for (Body& b : bodies) {
-      const Eigen::Isometry3d X = body_pose(b);
+      const Eigen::Isometry3d X = body_pose(b.spec, X_RL, X_RG, opening);
       b.object->setTransform(X);
       b.object->computeAABB();
       b.box = b.object->getAABB();
@@ -411,14 +429,21 @@ double CollisionScene::finger_opening() const { return impl_->opening; }
 
 void CollisionScene::attach(const std::string& name, double radius_m, double z_top_G,
                             double z_bottom_G, bool may_touch_supports) {
+  Eigen::Isometry3d X_GS = Eigen::Isometry3d::Identity();
+  X_GS.translation() = Eigen::Vector3d(0, 0, 0.5 * (z_top_G + z_bottom_G));
+  attach(name, Shape::cylinder(radius_m, z_bottom_G - z_top_G), X_GS, may_touch_supports);
+}
+
+void CollisionScene::attach(const std::string& name, const Shape& shape,
+                            const Eigen::Isometry3d& X_GS, bool may_touch_supports) {
   detach();
   impl_->held_touches_supports = may_touch_supports;
   RobotBody held;
   held.name = name;
   held.frame = BodyFrame::kTool;
   held.group = impl_->model.dof() + 1;
-  held.shape = Shape::cylinder(radius_m, z_bottom_G - z_top_G);
-  held.X_FS.translation() = Eigen::Vector3d(0, 0, 0.5 * (z_top_G + z_bottom_G));
+  held.shape = shape;
+  held.X_FS = X_GS;
   impl_->bodies.push_back(impl_->make_body(std::move(held)));
   impl_->holding = true;
 }

@@ -8,6 +8,7 @@ chessarm_add_test(app SOURCES
   hand_eye_test.cpp
   hand_eye_file_test.cpp
   hand_eye_flow_test.cpp
+  hand_eye_mount_test.cpp
   config_test.cpp
   vision_accuracy_cli_test.cpp
   DEPS chessarm_app)

@@ -4,5 +4,6 @@ chessarm_add_test(planner
     timing_test.cpp
     scene_test.cpp
     planner_test.cpp
+    held_tool_test.cpp
   DEPS chessarm::planner
 )

@@ -323,7 +323,9 @@ Eigen::VectorXd top_down_at(int square, double height_m) {
 
 TEST_CASE("Planner: a joint motion with a held tool plate treats the plate as part of the arm") {
   // A 120 mm square plate 0..30 mm beyond the TCP: its circumscribed cylinder.
-  const planner::HeldTool plate{"tag plate", 0.120 / std::sqrt(2.0), 0.0, 0.03};
+  const double plate_r = 0.120 / std::sqrt(2.0), plate_top = 0.0, plate_bottom = 0.03;
+  const planner::HeldTool plate =
+      planner::HeldTool::cylinder("tag plate", plate_r, plate_top, plate_bottom);
   SUBCASE("a goal whose plate overlaps pieces is refused, the bare gripper's is not") {
     // Over e4 (empty), 45 mm up: the plate (z 15..45 mm) reaches the rank-2 pawns (80 mm away,
     // 35 mm tall); the fingers end 10 mm above their tops.
@@ -363,8 +365,8 @@ TEST_CASE("Planner: a joint motion with a held tool plate treats the plate as pa
     // lies inside the rook's cylinder.
     auto plate_hits_rook = [&](const Eigen::VectorXd& q) {
       const Eigen::Isometry3d X = arm::fk_tool(cfg().model, q);
-      for (double z : {plate.z_top_G, 0.5 * (plate.z_top_G + plate.z_bottom_G), plate.z_bottom_G}) {
-        for (double r = 0; r <= plate.radius_m + 1e-9; r += 0.005) {
+      for (double z : {plate_top, 0.5 * (plate_top + plate_bottom), plate_bottom}) {
+        for (double r = 0; r <= plate_r + 1e-9; r += 0.005) {
           for (int k = 0; k < 36; ++k) {
             const double a = k * std::numbers::pi / 18;
             const Eigen::Vector3d p_R = X * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z);
@@ -389,10 +391,10 @@ TEST_CASE("Planner: a joint motion with a held tool plate treats the plate as pa
     CHECK(hits == 0);
   }
   SUBCASE("a malformed tool is bad input") {
-    planner::HeldTool bad = plate;
-    bad.z_bottom_G = -0.01;
+    const auto bad = planner::HeldTool::cylinder("tag plate", plate_r, 0.0, -0.01);
     auto r = planner::plan_joint_motion(cfg(), fen(kStart), home(), top_down_at(28, 0.1), bad);
     REQUIRE_FALSE(r.has_value());
     CHECK(r.error().code == PlanErrorCode::kBadInput);
+    CHECK(r.error().message == "held tool 'tag plate': needs finite sizes > 0");
   }
 }

@@ -22,70 +22,7 @@ namespace {
 
 using Code = HandEyeErrorCode;
 
-Eigen::Matrix3d frame_facing(const Eigen::Vector3d& z) {
-  const Eigen::Vector3d zz = z.normalized();
-  Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(zz);
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = zz.cross(x);
-  R.col(2) = zz;
-  return R;
-}
-
 }  // namespace
-
-void draw_tag(cv::Mat& image, const vision::CameraModel& camera, const Eigen::Isometry3d& X_CT,
-              const std::string& family, int id, double size_m) {
-  const cv::Mat pattern = vision::tag_pattern(family, id);  // 10x10 incl. quiet zone
-  const int cells = pattern.rows;
-  const double cell = size_m / (cells - 2);
-  const double half_plate = cell * (cells / 2.0 + 1.0);
-  // Bounding box of the plate in the image.
-  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d p_T((i & 1 ? 1 : -1) * half_plate, (i & 2 ? 1 : -1) * half_plate, 0);
-    auto uv = camera.project(X_CT * p_T);
-    if (!uv) return;
-    u0 = std::min(u0, uv->x());
-    u1 = std::max(u1, uv->x());
-    v0 = std::min(v0, uv->y());
-    v1 = std::max(v1, uv->y());
-  }
-  const int iu0 = std::max(0, static_cast<int>(u0) - 2), iu1 = std::min(image.cols - 1, static_cast<int>(u1) + 2);
-  const int iv0 = std::max(0, static_cast<int>(v0) - 2), iv1 = std::min(image.rows - 1, static_cast<int>(v1) + 2);
-  const Eigen::Vector3d n = X_CT.linear().col(2);
-  const Eigen::Vector3d o = X_CT.translation();
-  const Eigen::Matrix3d Rt = X_CT.linear().transpose();
-  const double shade = 0.55 + 0.4 * std::abs(n.z());
-  for (int v = iv0; v <= iv1; ++v) {
-    for (int u = iu0; u <= iu1; ++u) {
-      double acc = 0;
-      int hits = 0;
-      for (int s = 0; s < 4; ++s) {
-        const Eigen::Vector3d r = camera.ray({u - 0.25 + 0.5 * (s & 1), v - 0.25 + 0.5 * (s >> 1)});
-        const double den = n.dot(r);
-        if (std::abs(den) < 1e-9) continue;
-        const double t = n.dot(o) / den;
-        if (t <= 0) continue;
-        const Eigen::Vector3d p = Rt * (t * r - o);
-        if (std::abs(p.x()) > half_plate || std::abs(p.y()) > half_plate) continue;
-        const int col = static_cast<int>(std::floor(p.x() / cell + cells / 2.0));
-        const int row = static_cast<int>(std::floor(cells / 2.0 - p.y() / cell));
-        const double value = (col >= 0 && col < cells && row >= 0 && row < cells)
-                                 ? pattern.at<uchar>(row, col)
-                                 : 255.0;
-        acc += value;
-        ++hits;
-      }
-      if (hits == 0) continue;
-      const double g = acc / 4.0 * shade + (4 - hits) / 4.0 * image.at<cv::Vec3b>(v, u)[1];
-      const auto c = cv::saturate_cast<uchar>(g);
-      image.at<cv::Vec3b>(v, u) = {c, c, c};
-    }
-  }
-}
 
 std::optional<TagMeasurement> measure_tag(const cv::Mat& image, const vision::CameraModel& camera,
                                           int id, double size_m) {
@@ -120,15 +57,59 @@ std::optional<TagMeasurement> measure_tag(const cv::Mat& image, const vision::Ca
   return m;
 }
 
-Eigen::Isometry3d nominal_X_GT(const HandEyeFlowOptions& options) {
+Eigen::Isometry3d tag_mount_X_GT(TagMount mount, double plate_size_m) {
   Eigen::Isometry3d X_GT = Eigen::Isometry3d::Identity();
-  X_GT.translation() = Eigen::Vector3d(0, 0, options.tag_offset_m);
-  X_GT.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  switch (mount) {
+    case TagMount::kPaddle:
+      // Columns x_T, y_T, z_T in G: x_G, z_G, -y_G.
+      X_GT.linear() << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+      X_GT.translation() = Eigen::Vector3d(0, 0, 0.5 * plate_size_m - 0.01);
+      break;
+    case TagMount::kFlat:
+      X_GT.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+      X_GT.translation() = Eigen::Vector3d(0, 0, 0.01);
+      break;
+  }
   return X_GT;
 }
 
 planner::HeldTool tag_plate_tool(const HandEyeFlowOptions& options) {
-  return {"tag plate", options.plate_size_m / std::sqrt(2.0), 0.0, options.tag_offset_m + 0.005};
+  const double side = options.plate_size_m + 0.01;
+  return planner::HeldTool::box("tag plate",
+                                Eigen::Vector3d(side, side, options.plate_thickness_m + 0.004),
+                                options.X_GT);
+}
+
+Eigen::Vector3d hand_eye_pose_centre(const planner::PlannerConfig& config) {
+  const double L = config.board.outer_size_m();
+  const Eigen::Vector3d c = config.X_RB * Eigen::Vector3d(L / 2, L / 2, 0);
+  Eigen::Vector3d out(c.x(), c.y(), 0);
+  out = out.norm() > 1e-6 ? out.normalized() : Eigen::Vector3d::UnitX();
+  return c + 0.05 * out + Eigen::Vector3d(0, 0, 0.25);
+}
+
+Eigen::Matrix3d tag_facing(const Eigen::Vector3d& p_RT, const Eigen::Vector3d& p_RC,
+                           const Eigen::Isometry3d& X_GT) {
+  const Eigen::Vector3d z = (p_RC - p_RT).normalized();
+  // The reference in T: the tool axis in the tag plane, or x_G when the tool looks along the
+  // tag's normal (less than 30 deg off it).
+  const Eigen::Matrix3d R_TG = X_GT.linear().transpose();
+  Eigen::Vector3d v_T = R_TG.col(2);
+  if (v_T.head<2>().norm() < 0.5) v_T = R_TG.col(0);
+  const double phi = std::atan2(v_T.y(), v_T.x());
+  // Where it must point: away from the base's z axis turned 45 deg, in the tag plane.
+  Eigen::Vector3d out(p_RT.x(), p_RT.y(), 0);
+  out = out.norm() > 1e-6 ? out.normalized() : Eigen::Vector3d::UnitX();
+  out = Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ()) * out;
+  Eigen::Vector3d d = out - out.dot(z) * z;
+  if (d.norm() < 1e-6) d = z.unitOrthogonal();
+  d.normalize();
+  Eigen::Matrix3d B;
+  B.col(0) = d;
+  B.col(1) = z.cross(d);
+  B.col(2) = z;
+  // B takes x to d; the reference direction (cos phi, sin phi, 0) must go there.
+  return B * Eigen::AngleAxisd(-phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 Expected<RoughCamera, HandEyeError> rough_camera_from_board(
@@ -196,21 +177,37 @@ HandEyeConditioning hand_eye_conditioning(const std::vector<HandEyeSample>& samp
   return c;
 }
 
+HandEyeDrawing draw_arm_and_tag(cv::Mat& image, ArmPainter& painter,
+                                const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC,
+                                const arm::RobotModel& model, const Eigen::VectorXd& q,
+                                const HandEyeFlowOptions& options, bool draw_tag_plate) {
+  const Eigen::Isometry3d X_CR = X_RC.inverse();
+  const cv::Mat depth = painter.paint(image, camera, X_CR, q, options.plate_thickness_m);
+  HandEyeDrawing out;
+  const Eigen::Isometry3d X_CT = X_CR * arm::fk_tool(model, q) * options.X_GT;
+  if (draw_tag_plate && X_CT.translation().z() > 0) {
+    out.visibility =
+        draw_tag(image, camera, X_CT, "tag36h11", options.tag_id, options.tag_size_m, depth);
+    out.X_CT = X_CT;
+  }
+  return out;
+}
+
 HandEyeSimCamera::HandEyeSimCamera(const sim::World& world, ArmLink& arm,
                                    const arm::RobotModel& model, vision::CameraModel camera,
                                    const Eigen::Isometry3d& X_RC_true,
                                    const Eigen::Isometry3d& X_RB_true,
-                                   vision::RenderOptions render, const HandEyeFlowOptions& options)
+                                   vision::RenderOptions render, const HandEyeFlowOptions& options,
+                                   const planner::GripperGeometry& gripper)
     : world_(world),
       arm_(arm),
       model_(model),
       camera_(std::move(camera)),
       X_RC_true_(X_RC_true),
       X_CB_true_(X_RC_true.inverse() * X_RB_true),
-      X_GT_(nominal_X_GT(options)),
       render_(std::move(render)),
-      tag_id_(options.tag_id),
-      tag_size_m_(options.tag_size_m) {
+      options_(options),
+      painter_(model, gripper) {
   CHESSARM_ASSERT(arm.emulator() != nullptr);
 }
 
@@ -219,16 +216,14 @@ Expected<cv::Mat, FrameError> HandEyeSimCamera::grab() {
   ro.noise_sigma = 0;
   ro.seed = render_.seed + frame_;
   cv::Mat image = renderer_.render(world_.scene(), camera_, X_CB_true_, ro);
-  // The tag where the arm really holds it: the emulator's true joints, not the encoders.
-  const Eigen::VectorXd q_true = arm_.emulator()->joint_positions();
-  const Eigen::Isometry3d X_CT = X_RC_true_.inverse() * arm::fk_tool(model_, q_true) * X_GT_;
-  last_X_CT_.reset();
   const bool hidden =
       hide_fraction_ > 0 && std::uniform_real_distribution<double>(0, 1)(hide_rng_) < hide_fraction_;
-  if (X_CT.translation().z() > 0 && !hidden) {
-    draw_tag(image, camera_, X_CT, "tag36h11", tag_id_, tag_size_m_);
-    last_X_CT_ = X_CT;
-  }
+  // The arm and the tag where the arm really is: the emulator's true joints, not the encoders.
+  const HandEyeDrawing drawn = draw_arm_and_tag(image, painter_, camera_, X_RC_true_, model_,
+                                                arm_.emulator()->joint_positions(), options_,
+                                                !hidden);
+  last_X_CT_ = drawn.X_CT;
+  last_visibility_ = drawn.visibility;
   if (render_.noise_sigma > 0) {
     cv::Mat noise(image.size(), CV_16SC3);
     cv::RNG cvrng(render_.seed * 7919u + frame_);
@@ -248,20 +243,18 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     const HandEyeFlowOptions& options, std::ostream& log, const HandEyeTruth* truth) {
   const arm::RobotModel& model = config.model;
   const bool debug = std::getenv("CHESSARM_DEBUG_HANDEYE") != nullptr;
-  // The tag plate is held flat below the fingers, printed face toward the flange.
-  const Eigen::Isometry3d X_GT = nominal_X_GT(options);
+  const Eigen::Isometry3d& X_GT = options.X_GT;
   const planner::HeldTool plate = tag_plate_tool(options);
   // Why candidates were dropped (reported when too few poses were measured).
   int not_facing = 0, out_of_view = 0, no_ik = 0, no_motion = 0;
   std::string first_motion_error;
-  // Nominal tag position: 15 cm above the board centre (nominal board pose), facing the rough
-  // camera position. The poses tolerate a rough camera pose off by centimetres and degrees:
+  // Nominal tag position: hand_eye_pose_centre (from the nominal board pose), facing the rough
+  // camera position, in-plane rotation from tag_facing's fixed reference. The poses tolerate a rough camera pose off by centimetres and degrees:
   // the tag is turned 12-28 deg away from facing it while a pose is accepted up to 50 deg
   // off (a 3 cm / 3 deg error of the rough pose turns the direction to the camera by ~5 deg),
   // its corners must project 10 % inside the image (of the rough camera), and a pose where
   // the tag is not detected after the move is skipped and another one chosen.
-  const double L = config.board.outer_size_m();
-  const Eigen::Vector3d p0 = config.X_RB * Eigen::Vector3d(L / 2, L / 2, 0.15);
+  const Eigen::Vector3d p0 = hand_eye_pose_centre(config);
   const Eigen::Vector3d p_cam = rough.X_RC.translation();
   const Eigen::Isometry3d X_CR_rough = rough.X_RC.inverse();
   std::mt19937 rng(options.seed);
@@ -285,7 +278,7 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
     const double angle = (12.0 + 16.0 * (0.5 + 0.5 * u(rng))) * M_PI / 180.0;
     Eigen::Isometry3d X_RT = Eigen::Isometry3d::Identity();
-    X_RT.linear() = Eigen::AngleAxisd(angle, axis) * frame_facing(p_cam - p);
+    X_RT.linear() = Eigen::AngleAxisd(angle, axis) * tag_facing(p, p_cam, X_GT);
     X_RT.translation() = p;
     // The tag must face the camera well enough to be measured accurately.
     const Eigen::Vector3d to_cam = (p_cam - p).normalized();
@@ -377,8 +370,9 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
                     "the camera did not detect the calibration tag (tag36h11 id " +
                         std::to_string(options.tag_id) + ") in " + std::to_string(unseen) +
                         " of " + std::to_string(unseen + static_cast<int>(samples.size())) +
-                        " poses the arm reached: check that the tag plate is in the gripper, "
-                        "printed face toward the flange and uncovered, and that the rough camera pose (" +
+                        " poses the arm reached: check that the tag plate is in the gripper as "
+                        "hand_eye.tag_mount says (docs/play.md) and uncovered, and that the rough "
+                        "camera pose (" +
                         rough.source + ") is within a few cm / degrees of the camera");
       }
       continue;
@@ -529,7 +523,7 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     const vision::RenderOptions& render, const board::Position& position,
     const HandEyeFlowOptions& options, std::ostream& log) {
   HandEyeSimCamera frames(world, arm, config.model, camera, X_RC_true, config.X_RB, render,
-                          options);
+                          options, config.gripper);
   auto rough = rough_camera_from_board(frames, camera, config.board, config.X_RB);
   if (!rough) return Unexpected(rough.error());
   HandEyeTruth truth{X_RC_true, [&frames] { return frames.last_X_CT_true(); }};

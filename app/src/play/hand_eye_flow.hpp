@@ -9,9 +9,9 @@
 /// pose that hardware has too -- the nominal board pose X_RB of the planner config and the
 /// board pose X_CB the camera detects from the board's AprilTags at start-up give
 /// X_RC_rough = X_RB_nominal X_CB^-1 (or an operator's `--rough-camera`). The frames come from
-/// a FrameSource: a real camera, or in simulation HandEyeSimCamera, which renders the world
-/// and the tag where the emulated arm truly holds it (ray-cast per pixel through the lens
-/// model), so the detector, PnP and the solvers see images exactly as with a real camera. The
+/// a FrameSource: a real camera, or in simulation HandEyeSimCamera, which renders the world,
+/// the arm and the tag where the emulated arm truly holds it (ray-cast per pixel through the
+/// lens model; the arm hides the tag where it is nearer the camera), so the detector, PnP and the solvers see images exactly as with a real camera. The
 /// simulation's ground truth (HandEyeTruth) only goes into the report, never into the choice
 /// of poses or the solution.
 #include <Eigen/Geometry>
@@ -32,23 +32,50 @@
 #include "chessarm/vision/renderer.hpp"
 #include "play/arm_link.hpp"
 #include "play/camera_source.hpp"
+#include "play/hand_eye_view.hpp"
 #include "sim/world.hpp"
 
 namespace chessarm::app {
+
+/// Where the calibration tag plate sits in the gripper (X_GT presets, tag_mount_X_GT).
+///
+///   paddle (side view, camera above)        flat (session 4)
+///        flange                                  flange
+///          ||                                      ||
+///        [palm]                                  [palm]
+///          ||  fingers grip the plate's edge       ||
+///          |+---------+                       -----++----- plate, face up toward the
+///          ||  tag    |  plate plane x_G-z_G        ^        flange: the wrist hides it
+///          |+---------+  face along -y_G            z_T = -z_G
+///          v z_G
+enum class TagMount {
+  /// Gripped by one edge like a paddle: the plate plane contains the tool axis (x_T = x_G,
+  /// y_T = z_G), the fingers close across its thickness (y_G), printed face along -y_G
+  /// (z_T = -y_G); centre `plate_size/2 - 10 mm` beyond the TCP (the fingers hold 10 mm of
+  /// the plate). Under an overhead camera the tool is about horizontal and the wrist beside
+  /// the tag.
+  kPaddle,
+  /// Flat across the tool axis, centre 10 mm beyond the TCP, printed face toward the flange
+  /// (x_T = x_G, z_T = -z_G): under an overhead camera the wrist and fingers hide the tag.
+  kFlat,
+};
+
+/// The preset's X_GT (tag frame T in the tool frame G) for a square plate of side
+/// `plate_size_m` [m].
+Eigen::Isometry3d tag_mount_X_GT(TagMount mount, double plate_size_m);
 
 struct HandEyeFlowOptions {
   std::string out_path;        ///< where to save the result ("" = do not save)
   int poses = 20;              ///< poses to measure
   int tag_id = 100;            ///< calibration tag (not one of the board's)
   double tag_size_m = 0.08;    ///< black-border side of the calibration tag
-  /// Tag on the tool: a plate held flat in the fingers, centre `tag_offset_m` beyond the TCP
-  /// along z_G, printed face toward -z_G, i.e. toward the flange (up when the gripper points
-  /// down). NOTE: with this mount the wrist and the fingers lie between the tag and a camera
-  /// above the board on a real arm; the simulated camera does not draw the arm, so the
-  /// simulation cannot show that occlusion (docs/play.md).
-  double tag_offset_m = 0.01;
   /// Side of the square plate carrying the tag [m] (collision model: tag_plate_tool()).
   double plate_size_m = 0.12;
+  double plate_thickness_m = 0.004;  ///< [m]; the fingers close on it
+  /// The tag on the tool: tag frame T (centre of the tag, z_T out of the printed face) in the
+  /// tool frame G [m]. Used to aim the poses, for the plate's collision model and in
+  /// simulation to draw the tag; the solution estimates the real X_ET.
+  Eigen::Isometry3d X_GT = tag_mount_X_GT(TagMount::kPaddle, 0.12);
   unsigned seed = 7;
   /// Refine the closed-form solutions by LM on the corners' reprojection error (the saved
   /// result is then "reprojection-lm"); false keeps the best closed-form method.
@@ -61,15 +88,27 @@ struct HandEyeFlowOptions {
   int min_poses = 8;
 };
 
-/// The tag plate on the tool, nominal: held flat in the fingers, centre `tag_offset_m` beyond
-/// the TCP along z_G, printed face toward -z_G (x_T = x_G, z_T = -z_G). Used to aim the poses
-/// (and in simulation to draw the tag); the solution estimates the real X_ET.
-Eigen::Isometry3d nominal_X_GT(const HandEyeFlowOptions& options);
-
-/// The tag plate as the planner's held tool: the plate's circumscribed disc (radius
-/// plate_size_m / sqrt(2), so any rotation of the square about z_G is covered), from the TCP
-/// (z_G = 0) to 5 mm beyond the plate's centre plane (z_G = tag_offset_m + 0.005) [m].
+/// The tag plate as the planner's held tool: a box of the plate's size plus 5 mm on every
+/// edge and 2 mm on each face, posed at X_GT.
 planner::HeldTool tag_plate_tool(const HandEyeFlowOptions& options);
+
+/// The centre of the pose generator's tag positions: 25 cm above the board surface, 10 cm
+/// beyond the board centre away from the robot base [m] in R. Beyond the centre because with
+/// the paddle mount the wrist is 15-20 cm behind the tag toward the base: above the board
+/// centre it would need J3 beyond its limit (measured: 3 of 40 candidates reachable there).
+Eigen::Vector3d hand_eye_pose_centre(const planner::PlannerConfig& config);
+
+/// The pose generator's tag orientation R_RT at p_RT facing a camera at p_RC [m]: z_T toward
+/// the camera; the in-plane rotation from a fixed reference, not from the view direction (which
+/// swings under an overhead camera and turned J6 by up to 180 deg between poses): the tool
+/// axis z_G (or, when the tool looks along the tag's normal, x_G) projected into the tag plane
+/// points away from the robot base, turned 45 deg to the side (counter-clockwise seen from
+/// above). Straight away from the base the paddle's tool would lie in the forearm's vertical
+/// plane, J5 near 0 -- the wrist singularity, where J4 and J6 swing by 100+ deg from pose to
+/// pose; 45 deg to the side keeps J5 on one side (-46..-103 deg, 39 of 40 candidates
+/// reachable, measured with the default config).
+Eigen::Matrix3d tag_facing(const Eigen::Vector3d& p_RT, const Eigen::Vector3d& p_RC,
+                           const Eigen::Isometry3d& X_GT);
 
 /// The rough camera pose the poses are aimed at.
 struct RoughCamera {
@@ -134,21 +173,37 @@ struct HandEyeTruth {
   std::function<std::optional<Eigen::Isometry3d>()> X_CT_last;
 };
 
+/// What the simulated camera sees of the arm and the tag at joints q [rad]: the arm's bodies
+/// painted over `image` (ArmPainter, the fingers closed on the plate), then the tag plate
+/// where the tool holds it (X_CT = X_RC^-1 X_RG(q) X_GT), hidden where an arm body is nearer
+/// the camera. `X_CT` is empty when the tag is behind the camera (nothing drawn then).
+struct HandEyeDrawing {
+  std::optional<Eigen::Isometry3d> X_CT;
+  TagVisibility visibility;
+};
+HandEyeDrawing draw_arm_and_tag(cv::Mat& image, ArmPainter& painter,
+                                const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC,
+                                const arm::RobotModel& model, const Eigen::VectorXd& q,
+                                const HandEyeFlowOptions& options, bool draw_tag_plate = true);
+
 /// The simulated camera during hand-eye calibration: the renderer's view of `world` from the
-/// true camera pose (noise-free), the tag drawn where the emulated arm truly holds it (FK of
-/// the emulator's true joints, X_GT), then sensor noise (sigma `render.noise_sigma`, a new
-/// seed per frame). `arm` must be simulated.
+/// true camera pose (noise-free), the arm and the tag drawn where the emulated arm truly is
+/// (the emulator's true joints, draw_arm_and_tag with `gripper` and options.X_GT), then sensor
+/// noise (sigma `render.noise_sigma`, a new seed per frame). `arm` must be simulated.
 class HandEyeSimCamera : public FrameSource {
  public:
   HandEyeSimCamera(const sim::World& world, ArmLink& arm, const arm::RobotModel& model,
                    vision::CameraModel camera, const Eigen::Isometry3d& X_RC_true,
                    const Eigen::Isometry3d& X_RB_true, vision::RenderOptions render,
-                   const HandEyeFlowOptions& options);
+                   const HandEyeFlowOptions& options,
+                   const planner::GripperGeometry& gripper = {});
   Expected<cv::Mat, FrameError> grab() override;
   std::string describe() const override { return "simulated camera (with the hand-eye tag)"; }
   /// The tag's true pose in the last frame (empty before the first, if it was behind the
-  /// camera or hidden) [m].
+  /// camera or left out by hide_tag) [m].
   std::optional<Eigen::Isometry3d> last_X_CT_true() const { return last_X_CT_; }
+  /// What the camera saw of the tag in the last frame (the arm hides parts of it).
+  TagVisibility last_visibility() const { return last_visibility_; }
   /// Fault injection: leave the tag out of a random `fraction` (0..1) of the frames, as an
   /// occluder between camera and plate would (seeded, reproducible).
   void hide_tag(double fraction, unsigned seed) {
@@ -161,13 +216,14 @@ class HandEyeSimCamera : public FrameSource {
   ArmLink& arm_;
   const arm::RobotModel& model_;
   vision::CameraModel camera_;
-  Eigen::Isometry3d X_RC_true_, X_CB_true_, X_GT_;
+  Eigen::Isometry3d X_RC_true_, X_CB_true_;
   vision::RenderOptions render_;
-  int tag_id_;
-  double tag_size_m_;
+  HandEyeFlowOptions options_;
   vision::Renderer renderer_;
+  ArmPainter painter_;
   unsigned frame_ = 0;
   std::optional<Eigen::Isometry3d> last_X_CT_;
+  TagVisibility last_visibility_;
   double hide_fraction_ = 0;
   std::mt19937 hide_rng_;
 };
@@ -195,11 +251,6 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC_true,
     const vision::RenderOptions& render, const board::Position& position,
     const HandEyeFlowOptions& options, std::ostream& log);
-
-/// Draws an AprilTag of `family`/`id`, side `size_m`, at pose X_CT into `image` (ray cast
-/// through the camera model, 2x2 supersampling, white plate one cell around the quiet zone).
-void draw_tag(cv::Mat& image, const vision::CameraModel& camera, const Eigen::Isometry3d& X_CT,
-              const std::string& family, int id, double size_m);
 
 /// A single tag seen in an image.
 struct TagMeasurement {

@@ -12,23 +12,28 @@
 
 namespace chessarm::planner {
 
-/// A rigid tool held in the gripper (e.g. the hand-eye calibration plate), modelled by a
-/// conservative cylinder about the tool axis z_G from z_G = `z_top_G` to `z_bottom_G` [m]
-/// (z_G points down the tool axis from the TCP), radius `radius_m` [m] (a square plate of
-/// side a lying in the x_G-y_G plane: a / sqrt(2), its circumscribed circle). It may touch
-/// the fingers and palm that hold it; every other contact -- pieces, board, table, tray,
-/// the arm's links -- is a collision.
+/// A rigid tool held in the gripper (e.g. the hand-eye calibration plate): one collision
+/// shape (scene.hpp) fixed in the tool frame G. It may touch the fingers and palm that hold
+/// it; every other contact -- pieces, board, table, tray, the arm's links -- is a collision.
 struct HeldTool {
   std::string name = "held tool";
-  double radius_m = 0.0;
-  double z_top_G = 0.0;
-  double z_bottom_G = 0.0;
+  Shape shape;  ///< centred at the origin of its frame S
+  Eigen::Isometry3d X_GS = Eigen::Isometry3d::Identity();  ///< S in G [m]
+
+  /// A cylinder about the tool axis z_G from z_G = `z_top_G` to `z_bottom_G` [m] (z_G points
+  /// down the tool axis from the TCP), radius `radius_m` [m] (a square plate of side a lying
+  /// in the x_G-y_G plane: a / sqrt(2), its circumscribed circle).
+  static HeldTool cylinder(std::string name, double radius_m, double z_top_G, double z_bottom_G);
+  /// A box of full side lengths `size_m` along the axes of S, S at X_GS in G [m] (e.g. a plate
+  /// held by one edge, its plane containing the tool axis).
+  static HeldTool box(std::string name, const Eigen::Vector3d& size_m,
+                      const Eigen::Isometry3d& X_GS);
 };
 
 /// Collision-free, time-parameterized joint motion q0 -> q1 [rad] with the open gripper,
 /// empty or holding `tool`, in the world of `position` (pieces on their squares, tray and
 /// reserve as in `config`). Errors: kStartInCollision, kNoPath, kBadInput (limits, a tool
-/// with a non-positive or non-finite size).
+/// with a non-positive or non-finite size or a pose that is not a finite rigid transform).
 Expected<arm::JointTrajectory, PlanError> plan_joint_motion(
     const PlannerConfig& config, const board::Position& position, const Eigen::VectorXd& q0,
     const Eigen::VectorXd& q1, const std::optional<HeldTool>& tool = std::nullopt);

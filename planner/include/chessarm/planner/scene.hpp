@@ -84,6 +84,13 @@ struct GripperGeometry {
 std::vector<RobotBody> ar4_collision_bodies(const arm::RobotModel& model,
                                             const GripperGeometry& gripper);
 
+/// Where each of `bodies` is at joints q [rad] with the fingers `finger_opening_m` apart: the
+/// pose X_RS of its shape in R [m], in the order of `bodies` -- the poses the CollisionScene
+/// checks (so a drawing of the arm can use the same geometry).
+std::vector<Eigen::Isometry3d> robot_body_poses(const arm::RobotModel& model,
+                                                const std::vector<RobotBody>& bodies,
+                                                const Eigen::VectorXd& q, double finger_opening_m);
+
 /// What a world object is (for allowed-contact rules and messages).
 enum class ObjectKind { kTable, kBoard, kPiece, kTrayPiece, kReservePiece, kOther };
 
@@ -129,6 +136,10 @@ class CollisionScene {
   /// contacts with support surfaces (table, board, platforms) only if `may_touch_supports`
   /// (a piece being put down: yes; a tool such as a calibration plate: no).
   void attach(const std::string& name, double radius_m, double z_top_G, double z_bottom_G,
+              bool may_touch_supports = true);
+  /// Attaches any shape to the tool frame, centred at X_GS in G (e.g. a plate held by one edge),
+  /// with the same contact rules.
+  void attach(const std::string& name, const Shape& shape, const Eigen::Isometry3d& X_GS,
               bool may_touch_supports = true);
   void detach();
   bool holding() const;
