@@ -36,8 +36,11 @@ sim:
   light_intensity: 1.0
   light_dir_B: [-0.3, -0.4, 1.0]
   placement_noise_m: 0.002   # how carelessly the simulated person puts pieces down
-  camera_eye_B: [0.195, 0.115, 0.80]     # true camera position in the board frame [m]
+  camera_eye_B: [0.195, 0.115, 0.80]     # true camera position in the nominal board frame [m]
   camera_target_B: [0.195, 0.195, 0.0]   # the point it looks at [m]
+  board_offset_x_m: 0.0      # the true board off planner.board_pose (centre shift along the
+  board_offset_y_m: 0.0      #   nominal board axes, |d| <= 0.1 m; yaw about the centre,
+  board_offset_yaw_deg: 0.0  #   |yaw| <= 15 deg), as a board placed by hand is
 board:
   square_size_m: 0.040
   border_width_m: 0.035

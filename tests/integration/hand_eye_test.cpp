@@ -90,6 +90,37 @@ TEST_CASE("HandEye: simulated calibration meets 1 mm / 0.1 deg for X_RC and X_RB
   CHECK(j.at("refinement").at("pose_rms_px").size() == j.at("samples").get<std::size_t>());
 }
 
+// The board placed by hand, not where the config says: the poses are aimed at the rough camera
+// pose from the NOMINAL board pose (off by the board's offset), X_RC does not depend on the
+// board, and X_RB = X_RC X_CB must match the TRUE board pose of the simulated world.
+TEST_CASE("HandEye: a board 3 cm and 3 deg off its nominal pose: X_RB to 1 mm / 0.1 deg of the truth") {
+  const fs::path d = cli_run::scratch("handeye_offset");
+  const auto r = cli_run::run(CHESSARM_EXE,
+                              {"calibrate", "hand-eye", "--json", "--speed", "3",
+                               "--sim-board-offset", "0.03,-0.02,3", "--out",
+                               (d / "hand_eye.yaml").string()},
+                              d, "calibrate");
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  // The offset was applied: the nominal pose is 36 mm (the centre shift) / 3 deg off the truth
+  // (pose_difference measures the board origin, the a1 corner, which the yaw moves too).
+  CHECK(j.at("X_RB_nominal_error").at("rotation_rad").get<double>() ==
+        doctest::Approx(3 * kDeg).epsilon(1e-6));
+  CHECK(j.at("X_RB_nominal_error").at("translation_m").get<double>() > 0.030);
+  // ... and the rough camera pose built from it is centimetres off.
+  CHECK(j.at("rough_camera").at("source") == "board");
+  CHECK(j.at("rough_camera").at("error").at("translation_m").get<double>() > 0.02);
+  CHECK(j.at("samples").get<int>() >= 20);
+  CHECK(j.at("X_RC_error").at("translation_m").get<double>() <= 1e-3);
+  CHECK(j.at("X_RC_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
+  for (const char* k : {"X_RB_error", "X_RB_flat_error", "X_RB_single_frame_error"}) {
+    CAPTURE(k);
+    CHECK(j.at(k).at("translation_m").get<double>() <= 1e-3);
+    CHECK(j.at(k).at("rotation_rad").get<double>() <= 0.1 * kDeg);
+  }
+}
+
 TEST_CASE("HandEye: a rough camera pose 3 cm and 3 deg off still calibrates to 1 mm / 0.1 deg") {
   const Eigen::Isometry3d X_RC = true_X_RC();
   Eigen::Isometry3d rough = X_RC;

@@ -23,8 +23,12 @@
 #include <thread>
 #include <vector>
 
+#include "calib/hand_eye.hpp"
 #include "chessarm/board/notation.hpp"
 #include "chessarm/board/pgn.hpp"
+#include "chessarm/board/position.hpp"
+#include "config/app_config.hpp"
+#include "play/camera_source.hpp"
 
 namespace fs = std::filesystem;
 
@@ -175,6 +179,39 @@ void check_record(const fs::path& game) {
   }
 }
 
+std::vector<nlohmann::json> journal_json(const fs::path& game) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(game / "journal.jsonl");
+  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+
+// What stands on each square, a1, b1, ..., h8 ('.' empty), as the journal's sim_truth.board.
+std::string occupancy_of(const std::string& fen) {
+  const auto p = chessarm::board::Position::from_fen(fen);
+  REQUIRE(p.has_value());
+  std::string occ;
+  for (int s = 0; s < 64; ++s) {
+    const auto pc = p->piece_on(chessarm::board::Square(s));
+    occ += pc ? pc->to_char() : '.';
+  }
+  return occ;
+}
+
+// "<prefix>A mm, B deg" in `text` -> (A, B); (-1, -1) when missing.
+std::pair<double, double> mm_deg_after(const std::string& text, const std::string& prefix) {
+  const auto at = text.find(prefix);
+  if (at == std::string::npos) return {-1, -1};
+  std::istringstream in(text.substr(at + prefix.size()));
+  double mm = -1, deg = -1;
+  std::string unit;
+  in >> mm >> unit >> deg;
+  return {mm, deg};
+}
+
+// The board offset of the offset games: placed by hand 3 cm / 2 cm and 3 deg off the nominal.
+constexpr const char* kBoardOffset = "0.03,-0.02,3";
+
 }  // namespace
 
 TEST_CASE("Play: a whole simulated game reaches a result with a complete record") {
@@ -298,4 +335,115 @@ TEST_CASE("Play: killed with SIGKILL at a random moment, --resume finishes the s
     check_record(game);
   }
   REQUIRE(killed);
+}
+
+// The board placed by hand, off the pose the config says: the program knows the nominal pose
+// and what its camera measures (X_RB = X_RC X_CB); the simulated world and camera have the board
+// at the true pose. X_RC does not depend on the board, so the shared calibration holds. The
+// pieces the arm puts down must stand on the TRUE squares: the play loop's camera check after
+// every move, the world's own occupancy after every ply and the tool's release points say so.
+TEST_CASE("Play: a board off its nominal pose is located by the camera and played on") {
+  const fs::path d = scratch("offset");
+  const auto t0 = Clock::now();
+  const Run r = run(game_args(d, {"--max-plies", "20", "--fen", kShortGameFen,
+                                  "--sim-board-offset", kBoardOffset}),
+                    d / "log.txt");
+  const double wall_s = seconds_since(t0);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto setup = nlohmann::json::parse(slurp(d / "game" / "game.json"));
+  CHECK(setup["result"] == "0-1");  // the same game as on the nominal board
+  CHECK(r.output.find("does not show") == std::string::npos);
+  // The estimate follows the camera, not the config: ~50 mm / 3 deg from the nominal pose (the
+  // a1 corner moves by the shift and the turn about the centre), under 1 mm / 0.1 deg from the
+  // truth.
+  const auto [nominal_mm, nominal_deg] = mm_deg_after(r.output, "the nominal pose (planner.board_pose) is off by ");
+  CHECK(nominal_mm > 30);
+  CHECK(nominal_deg == doctest::Approx(3.0).epsilon(0.03));
+  const auto [err_mm, err_deg] = mm_deg_after(r.output, "X_RB error vs the simulated truth ");
+  CHECK(err_mm >= 0);
+  CHECK(err_mm < 1.0);
+  CHECK(err_deg >= 0);
+  CHECK(err_deg < 0.1);
+  const auto lines = journal_json(d / "game");
+  REQUIRE(lines.size() == 8);
+  double max_placement_m = 0;
+  int arm_plies = 0;
+  for (const auto& j : lines) {
+    CAPTURE(j.dump());
+    CHECK(j.at("sim_truth").at("board") == occupancy_of(j.at("fen_after")));
+    if (j.at("by") == "arm") {
+      ++arm_plies;
+      REQUIRE(j.at("sim_truth").contains("placement_error_m"));
+      max_placement_m = std::max(max_placement_m, j["sim_truth"]["placement_error_m"].get<double>());
+      CHECK_FALSE(j.at("diagnostics").contains("gripper_notes"));
+    }
+  }
+  CHECK(arm_plies == 4);
+  CHECK(max_placement_m < 0.001);
+  MESSAGE("offset game: " << wall_s << " s wall, largest placement error " << max_placement_m * 1e3
+                          << " mm, X_RB " << err_mm << " mm / " << err_deg << " deg from the truth");
+}
+
+// The negative of the case above: a calibration file whose X_RC turns the measured board into
+// exactly the nominal pose (X_RC' = X_RB_nominal X_CB_true^-1), i.e. a program that ignored the
+// camera's board pose. The arm reaches for the nominal squares, 3-5 cm off the real pieces: the
+// gripper closes on nothing and the camera check after the move reports the board wrong.
+TEST_CASE("Play: on an offset board the nominal board pose misses the pieces, and says so") {
+  const fs::path d = scratch("offset_nominal");
+  const auto args = game_args(d, {"--max-plies", "2", "--fen", kShortGameFen,
+                                  "--sim-board-offset", kBoardOffset});
+  chessarm::app::AppConfig cfg = chessarm::app::AppConfig::defaults();
+  cfg.sim.set_board_offset(kBoardOffset);
+  const Eigen::Isometry3d X_RC_true = cfg.planner.X_RB * chessarm::app::sim_camera_pose(cfg).inverse();
+  chessarm::app::HandEyeFile f;
+  f.X_RC = cfg.planner.X_RB * chessarm::app::sim_board_pose_true(cfg).inverse() * X_RC_true;
+  f.method = "test: nominal board pose";
+  REQUIRE(chessarm::app::save_hand_eye((d / "hand_eye.yaml").string(), f));
+  const Run r = run(args, d / "log.txt");
+  INFO(r.output);
+  CHECK(r.exit_code == 5);  // the person fixed the board, the game went on to the ply limit
+  const auto [nominal_mm, nominal_deg] = mm_deg_after(r.output, "the nominal pose (planner.board_pose) is off by ");
+  CHECK(nominal_mm >= 0);
+  CHECK(nominal_mm < 1.0);  // the program's X_RB is the nominal one
+  CHECK(nominal_deg < 0.1);
+  CHECK(r.output.find("does not show the position after") != std::string::npos);
+  const auto lines = journal_json(d / "game");
+  REQUIRE(lines.size() >= 2);
+  const auto& arm = lines[1];
+  CAPTURE(arm.dump());
+  CHECK(arm.at("by") == "arm");
+  REQUIRE(arm.at("diagnostics").contains("gripper_notes"));
+  CHECK(arm["diagnostics"]["gripper_notes"][0].get<std::string>().find("closed on nothing") == 0);
+  CHECK(arm.at("diagnostics").contains("board_fixes"));
+}
+
+// Without a saved X_RC, play calibrates the simulated camera first; when that fails (the tag
+// hidden in most frames) the arm goes back to where it started, as `calibrate hand-eye` does.
+TEST_CASE("Play: a failed built-in hand-eye calibration returns the arm to its start pose") {
+  const fs::path d = scratch("handeye_fail");
+  const Run r = run({"play", "--game-dir", (d / "game").string(), "--speed", "3", "--quiet",
+                     "--max-plies", "2", "--sim-hide-tag", "80"},
+                    d / "log.txt");
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("calibrating the simulated camera first") != std::string::npos);
+  CHECK(r.output.find("did not detect the calibration tag (tag36h11 id 100) in 8 of") !=
+        std::string::npos);
+  const std::string back = "hand-eye: back at the start pose (joints within ";
+  const auto at = r.output.find(back);
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(r.output.substr(at + back.size())) < 0.1);
+  CHECK(r.output.find("return to the start pose:") == std::string::npos);
+  CHECK_FALSE(fs::exists(d / "hand_eye.yaml"));
+}
+
+TEST_CASE("Play: a board offset beyond its bounds is refused before anything starts") {
+  const fs::path d = scratch("offset_usage");
+  const Run r = run({"play", "--game-dir", (d / "game").string(), "--sim-board-offset", "0.2,0,0"},
+                    d / "log.txt");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("--sim-board-offset '0.2,0,0': the shift must be within +-0.1 m") !=
+        std::string::npos);
+  CHECK_FALSE(fs::exists(d / "game"));
 }

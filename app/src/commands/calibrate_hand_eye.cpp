@@ -116,6 +116,9 @@ int run_calibrate_hand_eye(const Args& args) {
       .option("noise", "SIGMA", "simulated sensor noise [grey levels]")
       .option("sim-hide-tag", "PERCENT",
               "simulation fault: the tag is hidden in PERCENT % of the frames (an occluder)")
+      .option("sim-board-offset", "DX,DY,YAW_DEG",
+              "simulation: the true board off its nominal pose (planner.board_pose) by DX, DY "
+              "[m, |d| <= 0.1] along the board axes and YAW [deg, |yaw| <= 15] about its centre")
       .option("seed", "N", "pose selection seed", "7")
       .option("speed", "X", "simulation speed")
       .option("board-frames", "N", "frames fitted together for the board pose X_RB", "10")
@@ -129,6 +132,7 @@ int run_calibrate_hand_eye(const Args& args) {
   if (auto v = p.get_double("noise")) cfg.sim.noise_sigma = *v;
   if (auto v = p.get_double("speed")) cfg.arm.speed = *v;
   if (p.has("calibrate")) cfg.arm.calibrate = true;
+  if (auto v = p.get("sim-board-offset")) cfg.sim.set_board_offset(*v);
   cfg.validate();
   const bool sim = cfg.arm.serial.empty();
   if (sim != cfg.camera.source.empty()) {
@@ -177,12 +181,14 @@ int run_calibrate_hand_eye(const Args& args) {
     std::cerr << "error: camera calibration: " << cam.error().message << "\n";
     return 2;
   }
-  // The collision world: the start position on the nominal board (pcfg.X_RB); in simulation
-  // the world's true board pose is the same nominal one.
+  // The collision world: the start position on the nominal board (pcfg.X_RB). In simulation
+  // the world's board lies at the true pose (sim.board_offset off the nominal one), which only
+  // the simulated world, the simulated camera and the report's errors use.
   const board::Position start = board::Position::start();
   std::unique_ptr<sim::World> world;
   if (sim) {
-    world = std::make_unique<sim::World>(pcfg.board, pcfg.X_RB, pcfg.model, cfg.sim.seed);
+    world = std::make_unique<sim::World>(pcfg.board, sim_board_pose_true(cfg), pcfg.model,
+                                         cfg.sim.seed);
     world->reset(start);
   }
   auto arm = ArmLink::open(cfg, pcfg.model, world.get(), log);
@@ -205,10 +211,11 @@ int run_calibrate_hand_eye(const Args& args) {
   ro.noise_sigma = cfg.sim.noise_sigma;
   ro.seed = cfg.sim.seed;
   if (sim) {
-    X_CB_true = sim_camera_pose(cfg);
-    const Eigen::Isometry3d X_RC_true = pcfg.X_RB * X_CB_true.inverse();
+    // The camera is fixed in the room where config.sim puts it relative to the nominal board.
+    const Eigen::Isometry3d X_RC_true = pcfg.X_RB * sim_camera_pose(cfg).inverse();
+    X_CB_true = X_RC_true.inverse() * world->X_RB();
     auto sc = std::make_unique<HandEyeSimCamera>(*world, **arm, pcfg.model, *cam, X_RC_true,
-                                                 pcfg.X_RB, ro, ho);
+                                                 world->X_RB(), ro, ho);
     if (hide_percent > 0) sc->hide_tag(hide_percent / 100.0, ho.seed);
     HandEyeSimCamera* scp = sc.get();
     truth = HandEyeTruth{X_RC_true, [scp] { return scp->last_X_CT_true(); }};
@@ -382,9 +389,10 @@ int run_calibrate_hand_eye(const Args& args) {
                                    {"max_px", cs.max_px}};
     }
     j["X_RC_error"] = error_json(r->X_RC, truth->X_RC);
-    j["X_RB_error"] = error_json(X_RB, pcfg.X_RB);
-    j["X_RB_flat_error"] = error_json(X_RB_flat, pcfg.X_RB);
-    j["X_RB_single_frame_error"] = error_json(X_RB_one, pcfg.X_RB);
+    j["X_RB_error"] = error_json(X_RB, world->X_RB());
+    j["X_RB_flat_error"] = error_json(X_RB_flat, world->X_RB());
+    j["X_RB_single_frame_error"] = error_json(X_RB_one, world->X_RB());
+    j["X_RB_nominal_error"] = error_json(pcfg.X_RB, world->X_RB());
     j["board"]["corners_vs_truth"] = {{"mean_offset_px", {board_offset.x(), board_offset.y()}},
                                       {"rms_px", board_sq}};
   }
@@ -422,9 +430,10 @@ int run_calibrate_hand_eye(const Args& args) {
             << " tags, " << board_dets.size() << " frames, " << board_rms_px << " px)\n";
   if (truth) {
     const auto [rc_t, rc_r] = pose_difference(r->X_RC, truth->X_RC);
-    const auto [rb_t, rb_r] = pose_difference(X_RB, pcfg.X_RB);
-    const auto [rb1_t, rb1_r] = pose_difference(X_RB_one, pcfg.X_RB);
-    const auto [rbf_t, rbf_r] = pose_difference(X_RB_flat, pcfg.X_RB);
+    const auto [rb_t, rb_r] = pose_difference(X_RB, world->X_RB());
+    const auto [rb1_t, rb1_r] = pose_difference(X_RB_one, world->X_RB());
+    const auto [rbf_t, rbf_r] = pose_difference(X_RB_flat, world->X_RB());
+    const auto [rbn_t, rbn_r] = pose_difference(pcfg.X_RB, world->X_RB());
     const auto [ro_t, ro_r] = pose_difference(rough.X_RC, truth->X_RC);
     std::cout << "simulation truth: rough camera pose off by " << ro_t * 1e3 << " mm, "
               << ro_r / kDeg << " deg\n";
@@ -439,7 +448,8 @@ int run_calibrate_hand_eye(const Args& args) {
               << "X_RB (camera + X_RC) error vs truth: " << rb_t * 1e3 << " mm, " << rb_r / kDeg
               << " deg (one frame: " << rb1_t * 1e3 << " mm, " << rb1_r / kDeg << " deg)\n"
               << "X_RB flattened to the table (as play uses it): " << rbf_t * 1e3 << " mm, "
-              << rbf_r / kDeg << " deg\n";
+              << rbf_r / kDeg << " deg (the nominal board pose is " << rbn_t * 1e3 << " mm, "
+              << rbn_r / kDeg << " deg off)\n";
   }
   return 0;
 }

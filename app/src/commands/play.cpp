@@ -31,6 +31,12 @@ int run_play(const Args& args) {
       .option("game-dir", "DIR", "where the game record is written")
       .option("speed", "X", "simulation: simulated seconds per wall second")
       .option("seed", "N", "simulation seed")
+      .option("sim-board-offset", "DX,DY,YAW_DEG",
+              "simulation: the true board off its nominal pose (planner.board_pose) by DX, DY "
+              "[m, |d| <= 0.1] along the board axes and YAW [deg, |yaw| <= 15] about its centre")
+      .option("sim-hide-tag", "PERCENT",
+              "simulation fault: the built-in hand-eye calibration's tag is hidden in PERCENT % "
+              "of the frames")
       .option("max-plies", "N", "stop after this many plies")
       .option("show", "DIR", "write per-ply images (camera view, arm path, joint plot)")
       .repeated("inject", "KIND@PLY", "inject a fault (tests, soak): engine-crash, engine-hang, "
@@ -67,7 +73,15 @@ int run_play(const Args& args) {
   if (auto v = p.get_int("max-plies")) c.game.max_plies = static_cast<int>(*v);
   if (p.has("confirm")) c.game.confirm = true;
   if (p.has("calibrate")) c.arm.calibrate = true;
+  if (auto v = p.get("sim-board-offset")) c.sim.set_board_offset(*v);
   c.validate();
+  o.sim_hide_tag_percent = p.get_double("sim-hide-tag").value_or(0.0);
+  if (!(o.sim_hide_tag_percent >= 0 && o.sim_hide_tag_percent <= 100)) {
+    throw cli::UsageError("--sim-hide-tag must be in [0, 100] percent");
+  }
+  if (o.sim_hide_tag_percent > 0 && !(c.arm.serial.empty() && c.camera.source.empty())) {
+    throw cli::UsageError("--sim-hide-tag is for the simulation only");
+  }
   o.resume = p.has("resume");
   if (c.game.game_dir.empty()) {
     namespace fs = std::filesystem;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 
 #include "config/yaml_reader.hpp"
@@ -17,6 +18,13 @@ namespace chessarm::app {
 namespace {
 
 using config::Section;
+
+/// A number as a person writes it ("0.1", "15", "0.25").
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
 
 void read_pieces(Section& s, board::BoardGeometry& g) {
   const char* names[6] = {"pawn", "knight", "bishop", "rook", "queen", "king"};
@@ -137,6 +145,9 @@ AppConfig AppConfig::load(const std::string& path) {
     s.get("placement_noise_m", c.sim.placement_noise_m);
     s.get("camera_eye_B", c.sim.camera_eye_B);
     s.get("camera_target_B", c.sim.camera_target_B);
+    s.get("board_offset_x_m", c.sim.board_offset_x_m);
+    s.get("board_offset_y_m", c.sim.board_offset_y_m);
+    s.get("board_offset_yaw_deg", c.sim.board_offset_yaw_deg);
   });
   top.section("board", [&](Section& s) { read_board(s, c.planner.board); });
   top.section("planner", [&](Section& s) {
@@ -199,7 +210,75 @@ void AppConfig::validate() const {
   if (!sim.camera_target_B.empty() && sim.camera_target_B.size() != 3) {
     throw std::invalid_argument("sim.camera_target_B: must have 3 numbers (x, y, z in B) [m]");
   }
+  auto bounded = [](const char* key, double v, double bound, const char* unit) {
+    if (!(std::abs(v) <= bound)) {
+      throw std::invalid_argument(std::string("sim.") + key + " = " + num(v) + ": must be in [-" +
+                                  num(bound) + ", " + num(bound) + "] " + unit);
+    }
+  };
+  bounded("board_offset_x_m", sim.board_offset_x_m, SimSettings::kMaxBoardOffsetM, "m");
+  bounded("board_offset_y_m", sim.board_offset_y_m, SimSettings::kMaxBoardOffsetM, "m");
+  bounded("board_offset_yaw_deg", sim.board_offset_yaw_deg, SimSettings::kMaxBoardOffsetYawDeg,
+          "deg");
+  const bool offset = sim.board_offset_x_m != 0 || sim.board_offset_y_m != 0 ||
+                      sim.board_offset_yaw_deg != 0;
+  if (offset && !arm.serial.empty() && !camera.source.empty()) {
+    throw std::invalid_argument(
+        "sim.board_offset: the real arm and camera see the real board; the offset is for the "
+        "simulation only");
+  }
   planner.validate();
+}
+
+void SimSettings::set_board_offset(const std::string& text) {
+  const std::string what = "--sim-board-offset '" + text + "'";
+  std::vector<double> v;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t end = text.find(',', begin);
+    const std::string item = text.substr(begin, end == std::string::npos ? end : end - begin);
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(x)) {
+      std::string message = what;
+      message.append(": '").append(item).append("' is not a number");
+      throw std::invalid_argument(message);
+    }
+    v.push_back(x);
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  if (v.size() != 3) {
+    throw std::invalid_argument(what + ": needs 3 numbers DX,DY [m],YAW [deg]");
+  }
+  if (std::abs(v[0]) > kMaxBoardOffsetM || std::abs(v[1]) > kMaxBoardOffsetM) {
+    throw std::invalid_argument(what + ": the shift must be within +-" + num(kMaxBoardOffsetM) +
+                                " m in x and y (units are metres)");
+  }
+  if (std::abs(v[2]) > kMaxBoardOffsetYawDeg) {
+    throw std::invalid_argument(what + ": the yaw must be within +-" +
+                                num(kMaxBoardOffsetYawDeg) + " deg");
+  }
+  board_offset_x_m = v[0];
+  board_offset_y_m = v[1];
+  board_offset_yaw_deg = v[2];
+}
+
+Eigen::Isometry3d sim_board_pose_true(const AppConfig& config) {
+  const double half = config.planner.board.outer_size_m() / 2;
+  const Eigen::Vector3d c(half, half, 0);
+  const Eigen::Vector3d d(config.sim.board_offset_x_m, config.sim.board_offset_y_m, 0);
+  Eigen::Isometry3d X_BnBt = Eigen::Isometry3d::Identity();
+  X_BnBt.linear() =
+      Eigen::AngleAxisd(config.sim.board_offset_yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+  X_BnBt.translation() = c + d - X_BnBt.linear() * c;
+  return config.planner.X_RB * X_BnBt;
 }
 
 std::string resolve_data_path(const std::string& path) {

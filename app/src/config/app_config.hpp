@@ -67,11 +67,24 @@ struct SimSettings {
   double light_intensity = 1.0;
   std::vector<double> light_dir_B = {-0.3, -0.4, 1.0};
   double placement_noise_m = 0.002;  ///< how carelessly the simulated person places pieces
-  /// True camera pose: eye and target in B [m]. The default looks down from 0.80 m, 0.08 m
+  /// True camera pose: eye and target in the NOMINAL board frame (planner.board_pose) [m]; the
+  /// camera stays there when the board is offset. The default looks down from 0.80 m, 0.08 m
   /// in front of the board centre: steep enough that no square hides behind a king or queen
   /// (docs/vision_perception.md); vision::default_camera_pose() is more oblique.
   std::vector<double> camera_eye_B = {0.195, 0.115, 0.80};
   std::vector<double> camera_target_B = {0.195, 0.195, 0.0};
+  /// The TRUE board pose off the nominal one, as a board placed by hand is: the board centre
+  /// moved by (x, y) along the nominal board axes [m] and turned by yaw about its vertical
+  /// [deg] (sim_board_pose_true). Only the simulated world and camera use it; the program
+  /// knows the nominal pose and what its camera measures.
+  double board_offset_x_m = 0.0;
+  double board_offset_y_m = 0.0;
+  double board_offset_yaw_deg = 0.0;
+  static constexpr double kMaxBoardOffsetM = 0.1;       ///< bound of |x|, |y| [m]
+  static constexpr double kMaxBoardOffsetYawDeg = 15.0; ///< bound of |yaw| [deg]
+  /// Sets the board offset from "DX,DY,YAW_DEG" [m, m, deg] (the --sim-board-offset option).
+  /// @throws std::invalid_argument naming the option, the text and the rule broken.
+  void set_board_offset(const std::string& text);
 };
 
 struct AppConfig {
@@ -89,6 +102,11 @@ struct AppConfig {
   /// Cross-field checks (also validates the planner config and board geometry).
   void validate() const;
 };
+
+/// The simulated world's TRUE board pose X_RB_true = X_RB_nominal X_BnBt [m]: the nominal
+/// planner.X_RB moved by config.sim's board offset (X_BnBt = T(c + d) Rz(yaw) T(-c), c the
+/// board centre, d the offset, both in the nominal board frame Bn).
+Eigen::Isometry3d sim_board_pose_true(const AppConfig& config);
 
 /// Resolves a path from the config: absolute stays, relative is tried against the current
 /// folder, then the source tree's folder, then the installed data folder.

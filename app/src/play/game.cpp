@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -146,12 +147,15 @@ class Session {
     pcfg_.reserve_available.assign(pcfg_.board.reserve_slots.size(), true);
     restore_tray();
 
-    // The simulated world (true X_RB and camera pose), before anything looks at it.
+    // The simulated world (true X_RB: sim.board_offset off the nominal pose, and the true
+    // camera pose), before anything looks at it. The program itself knows only the nominal
+    // pcfg_.X_RB until the camera has measured the board.
     auto cam = vision::CameraModel::load(resolve_data_path(cfg_.camera.calibration));
     if (!cam) throw Abort{kPlayBadInput, "camera calibration: " + cam.error().message};
     camera_model_ = *cam;
     if (sim_ || sim_camera) {
-      world_ = std::make_unique<sim::World>(pcfg_.board, cfg_.planner.X_RB, pcfg_.model, cfg_.sim.seed);
+      world_ = std::make_unique<sim::World>(pcfg_.board, sim_board_pose_true(cfg_), pcfg_.model,
+                                            cfg_.sim.seed);
       world_->reset(game_.position());
       for (std::size_t i = 0; i < pcfg_.tray_occupancy.size(); ++i) {
         if (pcfg_.tray_occupancy[i]) {
@@ -206,8 +210,10 @@ class Session {
 
     // Camera.
     if (sim_camera) {
-      const Eigen::Isometry3d X_CB = sim_camera_pose(cfg_);
-      X_RC_true_ = cfg_.planner.X_RB * X_CB.inverse();
+      // The camera is fixed in the room where config.sim puts it relative to the nominal board;
+      // it sees the board where the world truly has it.
+      X_RC_true_ = cfg_.planner.X_RB * sim_camera_pose(cfg_).inverse();
+      const Eigen::Isometry3d X_CB = X_RC_true_.inverse() * world_->X_RB();
       render_.noise_sigma = cfg_.sim.noise_sigma;
       render_.light_intensity = cfg_.sim.light_intensity;
       render_.light_dir_B = {cfg_.sim.light_dir_B[0], cfg_.sim.light_dir_B[1],
@@ -234,14 +240,7 @@ class Session {
     } else if (sim_ && sim_camera) {
       out_ << "hand-eye: no calibration at " << he_path
            << "; calibrating the simulated camera first\n";
-      auto q0 = arm_->q();
-      if (!q0) throw Abort{kPlayFailed, "arm: " + q0.error().message};
-      HandEyeFlowOptions ho;
-      ho.out_path = he_path;
-      auto r = run_hand_eye_flow(*arm_, *world_, pcfg_, camera_model_, X_RC_true_, render_,
-                                 game_.position(), ho, out_);
-      if (!r) throw Abort{kPlayFailed, "hand-eye calibration: " + r.error().message};
-      X_RC_ = r->X_RC;
+      X_RC_ = calibrate_hand_eye(he_path);
     } else {
       throw Abort{kPlayFailed, "hand-eye calibration missing: " + he.error().message};
     }
@@ -262,8 +261,13 @@ class Session {
     }
     out_ << "board: found with " << bp.tags_used.size() << " of " << pcfg_.board.tags.size()
          << " tags, reprojection " << bp.rms_error_px << " px";
-    if (sim_) {
+    {
       const auto [dt, dr] = pose_difference(pcfg_.X_RB, cfg_.planner.X_RB);
+      out_ << "; the nominal pose (planner.board_pose) is off by " << dt * 1e3 << " mm, "
+           << dr * 180 / M_PI << " deg";
+    }
+    if (world_) {
+      const auto [dt, dr] = pose_difference(pcfg_.X_RB, world_->X_RB());
       out_ << "; X_RB error vs the simulated truth " << dt * 1e3 << " mm, " << dr * 180 / M_PI
            << " deg";
     }
@@ -408,6 +412,47 @@ class Session {
   }
 
   // ---------------------------------------------------------------- arm motions
+  /// The simulated hand-eye calibration, run when no X_RC is saved: the procedure of
+  /// `chessarm calibrate hand-eye` (poses aimed at the rough camera pose from the nominal board
+  /// pose and the board seen now), saved to `path`; then back to the start pose by a checked
+  /// motion with the tag plate -- also after a failure, so the arm is not left over the board.
+  Eigen::Isometry3d calibrate_hand_eye(const std::string& path) {
+    auto q0 = arm_->q();
+    if (!q0) throw Abort{kPlayFailed, "arm: " + q0.error().message};
+    HandEyeFlowOptions ho;
+    ho.out_path = path;
+    HandEyeSimCamera frames(*world_, *arm_, pcfg_.model, camera_model_, X_RC_true_,
+                            world_->X_RB(), render_, ho);
+    if (opt_.sim_hide_tag_percent > 0) frames.hide_tag(opt_.sim_hide_tag_percent / 100.0, ho.seed);
+    const HandEyeTruth truth{X_RC_true_, [&frames] { return frames.last_X_CT_true(); }};
+    auto rough = rough_camera_from_board(frames, camera_model_, pcfg_.board, pcfg_.X_RB);
+    if (!rough) throw Abort{kPlayFailed, "hand-eye calibration: " + rough.error().message};
+    auto r = run_hand_eye_flow(*arm_, frames, pcfg_, camera_model_, *rough, game_.position(), ho,
+                               out_, &truth);
+    const std::string returned = [&]() -> std::string {
+      auto q_now = arm_->q();
+      if (!q_now) return "arm: " + q_now.error().message;
+      auto back = planner::plan_joint_motion(pcfg_, game_.position(), *q_now, *q0,
+                                             tag_plate_tool(ho));
+      if (!back) return back.error().message;
+      if (back->points.size() > 1) {
+        if (auto st = arm_->stream(*back); !st) return st.error().message;
+      }
+      auto q_end = arm_->q();
+      if (!q_end) return "arm: " + q_end.error().message;
+      out_ << "hand-eye: back at the start pose (joints within "
+           << (*q_end - *q0).cwiseAbs().maxCoeff() * 180 / M_PI << " deg)\n";
+      return "";
+    }();
+    std::string why;
+    if (!r) why = r.error().message;
+    if (!returned.empty()) {
+      why += (why.empty() ? "" : "; ") + std::string("return to the start pose: ") + returned;
+    }
+    if (!why.empty()) throw Abort{kPlayFailed, "hand-eye calibration: " + why};
+    return r->X_RC;
+  }
+
   void move_joints_checked(const Eigen::VectorXd& goal, const std::string& what) {
     for (int attempt = 1;; ++attempt) {
       auto q = arm_->q();
@@ -433,6 +478,21 @@ class Session {
   /// ArmLink::settle (stop again, wait for rest) before anything is planned after a fault.
   Expected<Eigen::VectorXd, arm::driver::DriverError> settle() { return arm_->settle(); }
 
+  /// Simulation truth of a release (journal only): how far from the nearest square centre, or
+  /// tray slot off the board, the tool put the piece down [m]; the ply's largest is kept.
+  void note_placement(const sim::GripperOutcome& g) {
+    const board::BoardGeometry& b = pcfg_.board;
+    const double x = g.p_BG.x(), y = g.p_BG.y();
+    double e = std::numeric_limits<double>::infinity();
+    if (auto sq = b.square_at(x, y)) {
+      const board::Point3 c = b.p_BS(*sq);
+      e = std::hypot(c.x - x, c.y - y);
+    } else {
+      for (const board::Point3& t : b.tray_slots_B) e = std::min(e, std::hypot(t.x - x, t.y - y));
+    }
+    sim_truth_["placement_error_m"] = std::max(sim_truth_.value("placement_error_m", 0.0), e);
+  }
+
   /// Executes a checked plan; on a link fault stops, recovers the link and continues the
   /// interrupted step from where the arm stopped (planner::resume_plan).
   void execute(const planner::MovePlan& plan, const Eigen::VectorXd& q_start,
@@ -454,6 +514,7 @@ class Session {
         sim::GripperOutcome g;
         st = arm_->gripper(step.gripper_width_m, step.grasp, &g);
         if (st && world_ && !g.note.empty()) diag["gripper_notes"].push_back(g.note);
+        if (st && world_ && !g.closed && g.piece) note_placement(g);
       }
       if (st) {
         if (orig_index[k] >= 0) done = static_cast<std::size_t>(orig_index[k]) + 1;

@@ -32,6 +32,9 @@ struct PlayOptions {
   std::vector<InjectedFault> faults;
   bool quiet = false;           ///< no board diagram per ply
   bool json = false;            ///< one JSON line per ply on stdout instead of text
+  /// Simulation fault of the built-in hand-eye calibration: the tag hidden in this percentage
+  /// of the frames (HandEyeSimCamera::hide_tag).
+  double sim_hide_tag_percent = 0;
 };
 
 /// Exit codes of play().
