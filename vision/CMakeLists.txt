@@ -13,6 +13,8 @@ chessarm_add_module(vision
     src/tags.cpp
     src/board_pose.cpp
     src/squares.cpp
+    src/square_colour.cpp
+    src/lying.cpp
     src/stability.cpp
     src/move_inference.cpp
     src/game_reader.cpp

@@ -10,19 +10,23 @@
 #include <opencv2/imgproc.hpp>
 
 #include "chessarm/vision/board_pose.hpp"
+#include "square_sampling.hpp"
 
 namespace chessarm::vision {
 namespace {
 
 using board::Square;
+using squares_detail::bilinear;
+using squares_detail::check_image;
+using squares_detail::distance;
+using squares_detail::fit_gain;
+using squares_detail::Gain;
+using squares_detail::inside;
+using squares_detail::is_light;
+using squares_detail::kBlackHighlight;
+using squares_detail::mode_colour;
 
 constexpr int kRingPoints = 8;
-// A black piece may look up to this much brighter than its prototype at no cost: lacquer
-// reflects the light (a neutral specular highlight on a near-zero albedo) and a lit top is
-// brighter than the reference's bases. Measured: lit tops and highlights of black pieces
-// read 1.5-2.9x the black prototype in the generated set, while ivory in self-shadow stays
-// above ~3x it, and the remaining overlap is settled by chromaticity (ivory vs neutral).
-constexpr double kBlackHighlight = 2.5;
 // Rim check of a square read white (see classify): ring radius as a fraction of the smallest
 // base diameter, and the fraction of its visible points that must read black. Measured with
 // the play loop's camera (0.80 m high, rank 1 below it): black pieces on rank 1 read white in
@@ -41,13 +45,7 @@ constexpr double kOuterRimRadius = 0.5;
 // check: the lit crown makes the column's median a black/white tie.
 constexpr double kRimUnsure = 0.3;
 constexpr int kLayers = 3;
-// lying_scores: a base ring point counts as board when its distance to the square's empty
-// colour is this many times smaller than to the piece's colour (measured in
-// docs/vision_perception.md, session 5).
-constexpr double kBaseBoardMargin = 2.0;
 constexpr int kPointsPerSquare = kLayers * (1 + 2 * kRingPoints);
-
-bool is_light(int index) { return ((index & 7) + (index >> 3)) % 2 == 1; }  // a1 is dark
 
 struct Geometry {
   double column_height = 0, column_radius = 0, column_shift = 0, min_base = 0, mask_height = 0, mask_radius = 0, max_height = 0;
@@ -78,25 +76,6 @@ Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o
   return s;
 }
 
-// Feature distance between a sample colour x and a prototype p (both BGR, normalised):
-// chromaticity difference (x / sum(x)) scaled to "grey levels", plus the brightness ratio
-// in log units. `shadow_ok`: being up to 2.5x darker than the prototype is free (a cast
-// shadow keeps chromaticity and lowers brightness -- an empty square in a piece's shadow).
-// `highlight_ok` > 1: being up to that factor brighter is free (a black piece's specular
-// highlight or lit top).
-double distance(const cv::Vec3d& x, const cv::Vec3d& p, bool shadow_ok, double highlight_ok = 1.0) {
-  const double sx = std::max(1.0, x[0] + x[1] + x[2]);
-  const double sp = std::max(1.0, p[0] + p[1] + p[2]);
-  double dc = 0;
-  for (int k = 0; k < 3; ++k) dc += std::pow(x[k] / sx - p[k] / sp, 2);
-  dc = std::sqrt(dc) * 1000.0;
-  double lr = std::log(sx / sp);
-  if (shadow_ok && lr < 0) lr = std::min(0.0, lr + std::log(2.5));
-  if (highlight_ok > 1 && lr > 0) lr = std::max(0.0, lr - std::log(highlight_ok));
-  const double db = std::abs(lr) * 100.0;
-  return std::sqrt(dc * dc + db * db);
-}
-
 // Median over `xs` of distance(x, p, shadow_ok); 1e9 for no points.
 double median_distance(const std::vector<cv::Vec3d>& xs, const cv::Vec3d& p, bool shadow_ok,
                        double highlight_ok = 1.0) {
@@ -106,94 +85,6 @@ double median_distance(const std::vector<cv::Vec3d>& xs, const cv::Vec3d& p, boo
   const auto mid = d.begin() + static_cast<long>(d.size() / 2);
   std::nth_element(d.begin(), mid, d.end());
   return *mid;
-}
-
-cv::Vec3d bilinear(const cv::Mat& img, double u, double v) {
-  const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
-  const double fx = u - x0, fy = v - y0;
-  const auto at = [&](int x, int y) {
-    const auto& p = img.at<cv::Vec3b>(y, x);
-    return cv::Vec3d(p[0], p[1], p[2]);
-  };
-  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
-         fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
-}
-
-bool inside(const cv::Mat& img, const cv::Point2d& p) {
-  return p.x >= 0 && p.y >= 0 && p.x < img.cols - 1 && p.y < img.rows - 1;
-}
-
-// Brightness gain of the light over the image, from the board border (never occupied): an
-// affine model a + b u + c v of the border's grey level, fitted with 3 rounds of MAD outlier
-// rejection (pieces leaning over the border, tags), returned as model / mean(model).
-struct Gain {
-  double a = 1, b = 0, c = 0, mean = 1;
-  double at(double u, double v) const {
-    return std::clamp((a + b * u + c * v) / mean, 0.2, 5.0);
-  }
-};
-
-Gain fit_gain(const cv::Mat& img, const CameraModel& camera, const Eigen::Isometry3d& X_CB,
-              const board::BoardGeometry& g) {
-  const double w = g.border_width_m, L = g.outer_size_m(), m = w / 2;
-  std::vector<cv::Point3d> pts;
-  const double step = 0.008;
-  auto near_tag = [&](double x, double y) {
-    for (const auto& t : g.tags) {
-      if (std::hypot(x - t.p_BM.x, y - t.p_BM.y) < 0.8 * t.size_m) return true;
-    }
-    return false;
-  };
-  for (double s = m; s <= L - m + 1e-9; s += step) {
-    for (const auto& p : {cv::Point2d(s, m), cv::Point2d(s, L - m), cv::Point2d(m, s),
-                          cv::Point2d(L - m, s)}) {
-      if (!near_tag(p.x, p.y)) pts.emplace_back(p.x, p.y, 0);
-    }
-  }
-  const auto px = project_B(pts, X_CB, camera);
-  std::vector<double> u, v, y;
-  for (const auto& p : px) {
-    if (!inside(img, p)) continue;
-    const cv::Vec3d c = bilinear(img, p.x, p.y);
-    u.push_back(p.x);
-    v.push_back(p.y);
-    y.push_back(c[0] + c[1] + c[2]);
-  }
-  Gain gain;
-  if (y.size() < 12) return gain;
-  std::vector<bool> use(y.size(), true);
-  for (int round = 0; round < 3; ++round) {
-    cv::Mat A(0, 3, CV_64F), rhs(0, 1, CV_64F);
-    for (size_t i = 0; i < y.size(); ++i) {
-      if (!use[i]) continue;
-      A.push_back(cv::Mat((cv::Mat_<double>(1, 3) << 1.0, u[i], v[i])));
-      rhs.push_back(y[i]);
-    }
-    if (A.rows < 6) break;
-    cv::Mat sol;
-    cv::solve(A, rhs, sol, cv::DECOMP_SVD);
-    gain.a = sol.at<double>(0);
-    gain.b = sol.at<double>(1);
-    gain.c = sol.at<double>(2);
-    std::vector<double> res;
-    for (size_t i = 0; i < y.size(); ++i) {
-      res.push_back(std::abs(y[i] - (gain.a + gain.b * u[i] + gain.c * v[i])));
-    }
-    std::vector<double> sorted = res;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
-                     sorted.end());
-    const double mad = sorted[sorted.size() / 2];
-    for (size_t i = 0; i < y.size(); ++i) use[i] = res[i] <= 3.0 * 1.4826 * mad + 6.0;
-  }
-  double sum = 0;
-  int n = 0;
-  for (size_t i = 0; i < y.size(); ++i) {
-    sum += gain.a + gain.b * u[i] + gain.c * v[i];
-    ++n;
-  }
-  gain.mean = sum / n;
-  if (!(gain.mean > 1.0)) gain = Gain{};
-  return gain;
 }
 
 struct Samples {
@@ -398,40 +289,10 @@ class Sampler {
   std::vector<Mask> masks_;
 };
 
-// The dominant colour of one square class: the sample with the most others within `radius`.
-cv::Vec3d mode_colour(const std::vector<cv::Vec3d>& xs, double radius) {
-  size_t best = 0;
-  int best_n = -1;
-  for (size_t i = 0; i < xs.size(); ++i) {
-    int n = 0;
-    for (const auto& y : xs) n += distance(xs[i], y, false) < radius ? 1 : 0;
-    if (n > best_n) best_n = n, best = i;
-  }
-  // Average the cluster for a less noisy prototype.
-  cv::Vec3d acc(0, 0, 0);
-  int n = 0;
-  for (const auto& y : xs) {
-    if (distance(xs[best], y, false) < radius) acc += y, ++n;
-  }
-  return n > 0 ? acc / n : xs[best];
-}
-
 struct Prototypes {
   std::array<cv::Vec3d, 64> empty{};
   cv::Vec3d white, black;
 };
-
-void check_image(const cv::Mat& image, const CameraModel& camera) {
-  if (image.empty() || image.type() != CV_8UC3) {
-    throw std::invalid_argument("observe_squares: image must be a non-empty 8-bit BGR image");
-  }
-  if (image.cols != camera.width_px || image.rows != camera.height_px) {
-    throw std::invalid_argument("observe_squares: image is " + std::to_string(image.cols) + "x" +
-                                std::to_string(image.rows) + " but the camera model is " +
-                                std::to_string(camera.width_px) + "x" +
-                                std::to_string(camera.height_px));
-  }
-}
 
 }  // namespace
 
@@ -664,9 +525,8 @@ SquareObservations observe_squares(const cv::Mat& image, const CameraModel& came
   return classify(image, camera, X_CB, geometry, reference, options);
 }
 
-namespace {
+namespace squares_detail {
 
-// make_reference for a known occupancy (also used by lying_scores).
 SquareReference learn_reference(const cv::Mat& image, const CameraModel& camera,
                                 const Eigen::Isometry3d& X_CB,
                                 const board::BoardGeometry& geometry, const SquarePieces& pieces,
@@ -708,244 +568,18 @@ SquareReference learn_reference(const cv::Mat& image, const CameraModel& camera,
   return ref;
 }
 
-}  // namespace
+}  // namespace squares_detail
 
 SquareReference make_reference(const cv::Mat& image, const CameraModel& camera,
                                const Eigen::Isometry3d& X_CB,
                                const board::BoardGeometry& geometry,
                                const board::Position& position, const SquareOptions& options) {
-  return learn_reference(image, camera, X_CB, geometry, square_pieces(position), options);
+  return squares_detail::learn_reference(image, camera, X_CB, geometry, square_pieces(position), options);
 }
 
 SquarePieces square_pieces(const board::Position& position) {
   SquarePieces out{};
   for (int i = 0; i < 64; ++i) out[static_cast<size_t>(i)] = position.piece_on(Square(i));
-  return out;
-}
-
-void LyingOptions::validate() const {
-  if (!(placement_tolerance_m >= 0 && placement_tolerance_m < 0.02)) {
-    throw std::invalid_argument("lying.placement_tolerance_m = " +
-                                std::to_string(placement_tolerance_m) + ": must be in [0, 0.02)");
-  }
-  if (!(min_hit_fraction > 0 && min_hit_fraction <= 1)) {
-    throw std::invalid_argument("lying.min_hit_fraction = " + std::to_string(min_hit_fraction) +
-                                ": must be in (0, 1]");
-  }
-  if (!(min_base_board_fraction > 0 && min_base_board_fraction <= 1)) {
-    throw std::invalid_argument("lying.min_base_board_fraction = " +
-                                std::to_string(min_base_board_fraction) + ": must be in (0, 1]");
-  }
-  if (min_base_points < 1) {
-    throw std::invalid_argument("lying.min_base_points = " + std::to_string(min_base_points) +
-                                ": must be >= 1");
-  }
-  if (min_points < 1) {
-    throw std::invalid_argument("lying.min_points = " + std::to_string(min_points) +
-                                ": must be >= 1");
-  }
-}
-
-namespace {
-
-struct Silhouette {
-  std::vector<cv::Point2f> hull;
-  cv::Rect box;
-};
-
-// Image regions a piece standing on its square (within the placement tolerance) can cover: per
-// piece two cylinders bounding its solid, base and body (see lying_scores).
-std::vector<Silhouette> standing_silhouettes(const SquarePieces& pieces, const CameraModel& camera,
-                                             const Eigen::Isometry3d& X_CB,
-                                             const board::BoardGeometry& g, double tolerance_m) {
-  std::vector<Silhouette> out;
-  for (int i = 0; i < 64; ++i) {
-    const auto& piece = pieces[static_cast<size_t>(i)];
-    if (!piece) continue;
-    const auto& d = g.piece(piece->type);
-    const double R = 0.5 * d.base_diameter_m, H = d.height_m;
-    // Body radius bound above the base: 0.85 R covers every Staunton profile's neck, crown and
-    // top; a knight's head and snout reach 1.2 R.
-    const double body = piece->type == board::PieceType::kKnight ? 1.2 : 0.85;
-    const auto c = g.p_BS(Square(i));
-    const std::array<std::array<double, 3>, 2> cylinders = {
-        {{R + tolerance_m, 0.0, 0.16 * H}, {body * R + tolerance_m, 0.16 * H, H + 0.001}}};
-    for (const auto& [r, z0, z1] : cylinders) {
-      std::vector<cv::Point3d> ring;
-      for (int k = 0; k < 24; ++k) {
-        const double a = 2 * M_PI * k / 24;
-        for (double z : {z0, z1}) ring.emplace_back(c.x + r * std::cos(a), c.y + r * std::sin(a), z);
-      }
-      const auto px = project_B(ring, X_CB, camera);
-      std::vector<cv::Point2f> pf(px.begin(), px.end()), hull;
-      cv::convexHull(pf, hull);
-      out.push_back({hull, cv::boundingRect(hull)});
-    }
-  }
-  return out;
-}
-
-bool in_silhouette(const std::vector<Silhouette>& silhouettes, const cv::Point2d& p) {
-  const cv::Point2f pf(static_cast<float>(p.x), static_cast<float>(p.y));
-  return std::any_of(silhouettes.begin(), silhouettes.end(), [&](const Silhouette& s) {
-    return s.box.contains(cv::Point(cvFloor(p.x), cvFloor(p.y))) &&
-           cv::pointPolygonTest(s.hull, pf, false) >= 0;
-  });
-}
-
-// Points inside a piece of dimensions d lying on its side (resting on its base rim, so its axis
-// is R above the board) with its middle at c and its top toward yaw: the axis from the base to
-// 0.9 of the height (a rook's top is hollow above that), and a ring inside the base disc.
-std::vector<cv::Point3d> lying_body(const board::Point3& c, const board::PieceDimensions& d,
-                                    double yaw) {
-  const double R = 0.5 * d.base_diameter_m, H = d.height_m;
-  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), v(-u.y(), u.x());
-  const Eigen::Vector2d base = Eigen::Vector2d(c.x, c.y) - 0.5 * H * u;
-  std::vector<cv::Point3d> out;
-  for (double t = 0.02 * H; t <= 0.9 * H; t += 0.002) {
-    const Eigen::Vector2d p = base + t * u;
-    out.emplace_back(p.x(), p.y(), R);
-  }
-  const Eigen::Vector2d disc = base + 0.05 * H * u;
-  for (int k = 0; k < 8; ++k) {
-    const double a = 2 * M_PI * k / 8;
-    const Eigen::Vector2d p = disc + 0.75 * R * std::cos(a) * v;
-    out.emplace_back(p.x(), p.y(), R + 0.75 * R * std::sin(a));
-  }
-  return out;
-}
-
-}  // namespace
-
-bool LyingScore::lying(const LyingOptions& o) const {
-  return (points >= o.min_points && fraction() >= o.min_hit_fraction) ||
-         (base_points >= o.min_base_points &&
-          base_board >= o.min_base_board_fraction * base_points);
-}
-
-std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& camera,
-                                     const Eigen::Isometry3d& X_CB,
-                                     const board::BoardGeometry& geometry,
-                                     const SquarePieces& pieces, const LyingOptions& options) {
-  options.validate();
-  check_image(image, camera);
-  const SquareOptions square_options;
-  const SquareReference ref = learn_reference(image, camera, X_CB, geometry, pieces, square_options);
-  const Gain gain = fit_gain(image, camera, X_CB, geometry);
-  // Empty prototypes: the dominant colour of the known empty squares of each class.
-  std::vector<cv::Vec3d> light, dark;
-  for (int i = 0; i < 64; ++i) {
-    const auto k = static_cast<size_t>(i);
-    if (ref.known_empty[k]) (is_light(i) ? light : dark).push_back(ref.empty_colour[k]);
-  }
-  std::vector<LyingScore> out;
-  if (light.empty() || dark.empty()) return out;
-  const cv::Vec3d light_mode = mode_colour(light, 25.0), dark_mode = mode_colour(dark, 25.0);
-  const double light_sum = light_mode[0] + light_mode[1] + light_mode[2];
-  const double dark_sum = dark_mode[0] + dark_mode[1] + dark_mode[2];
-  const cv::Vec3d white = ref.white_colour ? *ref.white_colour
-                                           : cv::Vec3d(0.30, 0.335, 0.365) * (1.15 * light_sum);
-  const cv::Vec3d black =
-      ref.black_colour ? *ref.black_colour : cv::Vec3d(1, 1, 1) * (0.25 * dark_sum / 3);
-  const auto shows = [&](const cv::Vec3d& x, board::Color colour) {
-    const double dw = distance(x, white, true), db = distance(x, black, false, kBlackHighlight);
-    const double de = std::min(distance(x, light_mode, true), distance(x, dark_mode, true));
-    const double own = colour == board::Color::kWhite ? dw : db;
-    const double other = colour == board::Color::kWhite ? db : dw;
-    return own < other && own < de;
-  };
-  // A base ring point shows the board only when it is twice as near its square's empty colour
-  // as the piece's: a standing piece's wall in deep self-shadow or a black piece's lit lacquer
-  // at the ground came within 1x of the board (7 of 24 ring points, strong side light).
-  const auto board_colour = [&](const cv::Vec3d& x, board::Color colour, bool light_square) {
-    const double dw = distance(x, white, true), db = distance(x, black, false, kBlackHighlight);
-    const double de = distance(x, light_square ? light_mode : dark_mode, true);
-    return kBaseBoardMargin * de < (colour == board::Color::kWhite ? dw : db);
-  };
-  // Index of each occupied square's two silhouettes in `silhouettes` (in square order).
-  std::array<int, 64> silhouette_index{};
-  for (int i = 0, n = 0; i < 64; ++i) {
-    if (pieces[static_cast<size_t>(i)]) silhouette_index[static_cast<size_t>(i)] = n++;
-  }
-  constexpr int kBaseRingPoints = 24;
-  const auto silhouettes =
-      standing_silhouettes(pieces, camera, X_CB, geometry, options.placement_tolerance_m);
-  constexpr int kYaws = 24;
-  for (int i = 0; i < 64; ++i) {
-    const auto& piece = pieces[static_cast<size_t>(i)];
-    if (!piece) continue;
-    LyingScore best;
-    best.square = Square(i);
-    for (int y = 0; y < kYaws; ++y) {
-      const double yaw = 2 * M_PI * y / kYaws - M_PI;
-      const auto body = lying_body(geometry.p_BS(Square(i)), geometry.piece(piece->type), yaw);
-      LyingScore s;
-      s.square = Square(i);
-      s.yaw_rad = yaw;
-      const auto px = project_B(body, X_CB, camera);
-      for (size_t q = 0; q < px.size(); ++q) {
-        const cv::Point2d& p = px[q];
-        // Off the squares lie the border and its tags (black and white, like pieces).
-        if (!geometry.square_at(body[q].x, body[q].y)) continue;
-        if (!inside(image, p) || in_silhouette(silhouettes, p)) continue;
-        ++s.points;
-        s.hits += shows(bilinear(image, p.x, p.y) / gain.at(p.x, p.y), piece->color) ? 1 : 0;
-      }
-      const bool scored = s.points >= options.min_points;
-      const bool best_scored = best.points >= options.min_points;
-      if ((scored && !best_scored) ||
-          (scored == best_scored && (s.fraction() > best.fraction() ||
-                                     (s.fraction() == best.fraction() && s.points > best.points)))) {
-        best = s;
-      }
-    }
-    // The base ring: ground points inside the base of a piece standing anywhere within the
-    // placement tolerance; every one of them is under the solid, so none can show the board,
-    // unless the piece lies (the ring points beside its body show the board).
-    const auto c = geometry.p_BS(Square(i));
-    const double R = 0.5 * geometry.piece(piece->type).base_diameter_m;
-    const double rho = std::max(0.3 * R, R - options.placement_tolerance_m - 0.001);
-    std::vector<cv::Point3d> ring;
-    for (int k = 0; k < kBaseRingPoints; ++k) {
-      const double a = 2 * M_PI * k / kBaseRingPoints;
-      ring.emplace_back(c.x + rho * std::cos(a), c.y + rho * std::sin(a), 0.001);
-    }
-    const auto own_begin = silhouettes.begin() + 2 * static_cast<long>(silhouette_index[static_cast<size_t>(i)]);
-    for (const auto& p : project_B(ring, X_CB, camera)) {
-      if (!inside(image, p)) continue;
-      bool hidden = false;
-      for (auto it = silhouettes.begin(); it != silhouettes.end() && !hidden; ++it) {
-        if (it == own_begin || it == own_begin + 1) continue;
-        hidden = it->box.contains(cv::Point(cvFloor(p.x), cvFloor(p.y))) &&
-                 cv::pointPolygonTest(it->hull, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), false) >= 0;
-      }
-      if (hidden) continue;
-      ++best.base_points;
-      best.base_board += board_colour(bilinear(image, p.x, p.y) / gain.at(p.x, p.y), piece->color, is_light(i)) ? 1 : 0;
-    }
-    out.push_back(best);
-  }
-  return out;
-}
-
-std::vector<LyingScore> find_lying_pieces(const cv::Mat& image, const CameraModel& camera,
-                                          const Eigen::Isometry3d& X_CB,
-                                          const board::BoardGeometry& geometry,
-                                          const SquarePieces& pieces,
-                                          const LyingOptions& options) {
-  std::vector<LyingScore> out;
-  for (const LyingScore& s : lying_scores(image, camera, X_CB, geometry, pieces, options)) {
-    if (s.lying(options)) {
-      out.push_back(s);
-    }
-  }
-  const Eigen::Vector3d eye_B = X_CB.inverse().translation();
-  const auto range = [&](const LyingScore& s) {
-    const auto c = geometry.p_BS(s.square);
-    return (Eigen::Vector3d(c.x, c.y, 0) - eye_B).norm();
-  };
-  std::sort(out.begin(), out.end(),
-            [&](const LyingScore& a, const LyingScore& b) { return range(a) < range(b); });
   return out;
 }
 
