@@ -28,3 +28,6 @@ chessarm_add_bench(arm_kinematics SOURCES arm_kinematics.cpp DEPS chessarm::arm 
 # vision-perception: locate + classify on 1280x720 renders, decimation sweep, move-detection
 # accuracy over the replays and a generated set (docs/vision_perception.md).
 chessarm_add_bench(vision_perception SOURCES vision_perception.cpp DEPS chessarm::vision chessarm::board)
+# vision-lying: find_lying_pieces per frame next to observe_squares, play camera, start position
+# and a middlegame (docs/vision_perception.md).
+chessarm_add_bench(vision_lying SOURCES vision_lying.cpp DEPS chessarm::vision chessarm::board)
