@@ -1,5 +1,6 @@
 #include "sim/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -46,6 +47,12 @@ void World::reset(const board::Position& position) {
   }
 }
 
+double World::max_grasp_diameter() const {
+  double d = 0;
+  for (const board::PieceDimensions& p : geometry_.pieces) d = std::max(d, p.grasp_diameter_m);
+  return d;
+}
+
 int World::find_piece_near(double x, double y, double radius) const {
   int best = -1;
   double best_d = radius;
@@ -76,7 +83,9 @@ GripperOutcome World::gripper(double opening_m, const Eigen::VectorXd& q) {
   } else if (i >= 0) {
     closing = opening_m <= geometry_.piece(pieces_[static_cast<std::size_t>(i)].piece.type)
                                    .grasp_diameter_m + kSqueeze;
-  } else if (narrowing) {
+  } else if (narrowing && opening_m <= max_grasp_diameter() + kSqueeze) {
+    // Closed to a grasp (not merely opened less wide than before) with nothing between the
+    // jaws.
     out.closed = true;
     out.note = "closed on nothing at " + fmt_xy(out.p_BG);
     return out;

@@ -46,8 +46,8 @@ class World {
 
   /// The arm's gripper jaws moved to an inner opening of `opening_m` [m] with the arm at
   /// joints `q` [rad]: jaws closing to a piece's grasp diameter around it grasp it, jaws
-  /// opening wider than the held piece release it; jaws closing with no piece between them
-  /// are reported ("closed on nothing").
+  /// opening wider than the held piece release it; jaws closing to a grasp (at most the
+  /// widest grasp diameter) with no piece between them are reported ("closed on nothing").
   GripperOutcome gripper(double opening_m, const Eigen::VectorXd& q);
 
   /// The simulated person plays `move` in `before`: lifts the piece (and a captured piece,
@@ -87,6 +87,7 @@ class World {
 
  private:
   int find_piece_near(double x, double y, double radius) const;
+  double max_grasp_diameter() const;  ///< of all piece types [m]
 
   board::BoardGeometry geometry_;
   Eigen::Isometry3d X_RB_;
