@@ -24,7 +24,7 @@ int run_soak(const Args& args) {
       .option("max-plies", "P", "plies per game (a capped game ends unfinished, '*')", "16")
       .option("faults", "N", "faults drawn per game (the kill is one of the kinds)", "3")
       .list("kinds", "K,K", "fault kinds to draw from (default: all: engine-crash, "
-                                "engine-hang, garble, drop, disconnect, estop, cover-tag, knock, "
+                                "engine-hang, garble, drop, disconnect, estop, cover-tag, knock, tip, "
                                 "hand, kill)")
       .option("out", "DIR", "one folder per game, logs and soak_report.md", "soak")
       .option("jobs", "J", "games in parallel", "1")

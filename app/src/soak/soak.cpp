@@ -156,7 +156,8 @@ void assess(FaultOutcome& f, const std::vector<nlohmann::json>& j, bool game_ok,
       if (f.detected) break;
     }
     if (!f.detected) f.evidence = "no link error reported";
-  } else if (s.kind == "knock") {
+  } else if (s.kind == "knock" || s.kind == "tip") {
+    // The post-move board check: "b4: expected b, seen ." (knock) or "piece lying on b4" (tip).
     f.detected = d.contains("board_fixes") && !d["board_fixes"].empty();
     f.recovery_s = t.value("vision_s", 0.0);
     f.evidence = f.detected ? d["board_fixes"][0].get<std::string>() : "no board fix asked";
@@ -429,7 +430,8 @@ class Runner {
         {"garble", "stop -> continuing the move"}, {"drop", "stop -> continuing the move"},
         {"disconnect", "stop -> continuing the move"}, {"estop", "stop -> continuing the move"},
         {"cover-tag", "reading the person's move"}, {"hand", "reading the person's move"},
-        {"knock", "checking + fixing the board"},  {"kill", "kill -> next ply recorded"}};
+        {"knock", "checking + fixing the board"},  {"tip", "checking + fixing the board"},
+        {"kill", "kill -> next ply recorded"}};
     std::ostringstream t;
     t << "\n| fault | scheduled | injected | detected | recovered | worst recovery [s] | measured |\n"
       << "|---|---:|---:|---:|---:|---:|---|\n";
@@ -495,7 +497,7 @@ class Runner {
 const std::vector<std::string>& fault_kinds() {
   static const std::vector<std::string> k = {"engine-crash", "engine-hang", "garble", "drop",
                                              "disconnect",   "estop",       "cover-tag", "knock",
-                                             "hand",         "kill"};
+                                             "tip",          "hand",        "kill"};
   return k;
 }
 
