@@ -30,6 +30,13 @@ camera:
   source: ""                 # "" = simulated camera; else a device index ("0") or a URL
   calibration: assets/cameras/sim_1280x720.yaml
   hand_eye: ""               # X_RC from `chessarm calibrate hand-eye`; "" = beside game_dir
+hand_eye:
+  tag_mount:                 # the calibration tag plate in the gripper, X_GT (docs/play.md)
+    preset: paddle           # paddle: gripped by one edge, plate plane along the tool axis;
+                             #   flat: across the tool axis, face toward the flange (hidden
+                             #   by the wrist from a camera above the board)
+    xyz_m: []                # [x, y, z]: the tag centre in the tool frame G, instead of the preset's
+    rpy_deg: []              # [roll, pitch, yaw]: R_GT = Rz(yaw) Ry(pitch) Rx(roll), instead of the preset's
 sim:
   seed: 1
   noise_sigma: 2.0           # sensor noise [grey levels]

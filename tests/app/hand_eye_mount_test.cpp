@@ -1,7 +1,7 @@
 // The calibration tag's mount on the tool and what the simulated camera sees of it: the arm's
 // bodies drawn with depth over the real renderer's image hide the tag where they are nearer
 // the camera (real AprilTag detection on the result); the pose generator's orientation
-// reference.
+// reference; the mount as a config key.
 #include <doctest/doctest.h>
 
 #include <Eigen/Geometry>
@@ -200,3 +200,54 @@ TEST_CASE("HandEye: the pose generator keeps the tool's turn about its axis from
   // ... while every axis is still covered (the tilt axes are random).
   CHECK(fixed.c.rotation_axis_rms.z() > 5 * kDeg);
 }
+
+TEST_CASE("HandEye: the tag mount is a config key, bounded, and sets X_GT and the plate's box") {
+  namespace fs = std::filesystem;
+  const auto write = [](const char* name, const std::string& text) {
+    const auto path = fs::temp_directory_path() / (std::string("chessarm_mount_") + name);
+    std::ofstream(path) << text;
+    return path.string();
+  };
+  const auto error = [](const std::string& path) -> std::string {
+    try {
+      (void)app::AppConfig::load(path);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  SUBCASE("the default is the paddle, the flat preset and overrides are read") {
+    const app::HandEyeFlowOptions d = app::hand_eye_options(app::AppConfig::defaults());
+    CHECK(d.X_GT.isApprox(app::tag_mount_X_GT(app::TagMount::kPaddle, 0.12)));
+    CHECK(d.X_GT.translation().z() == doctest::Approx(0.05));
+    const auto flat = app::AppConfig::load(write("flat.yaml", "hand_eye:\n  tag_mount: {preset: flat}\n"));
+    CHECK(app::hand_eye_options(flat).X_GT.isApprox(app::tag_mount_X_GT(app::TagMount::kFlat, 0.12)));
+    const auto custom = app::AppConfig::load(write(
+        "custom.yaml",
+        "hand_eye:\n  tag_mount: {preset: paddle, xyz_m: [0.002, 0, 0.055], rpy_deg: [90, 0, 0]}\n"));
+    const Eigen::Isometry3d X_GT = app::hand_eye_options(custom).X_GT;
+    CHECK(X_GT.translation().isApprox(Eigen::Vector3d(0.002, 0, 0.055)));
+    // Rx(90 deg): y_T = z_G, z_T = -y_G, as the paddle preset.
+    CHECK(X_GT.linear().isApprox(app::tag_mount_X_GT(app::TagMount::kPaddle, 0.12).linear()));
+    // The collision box follows the mount: thin along z_T, at the tag.
+    const planner::HeldTool plate = app::tag_plate_tool(app::hand_eye_options(custom));
+    CHECK(plate.X_GS.isApprox(X_GT));
+    CHECK(plate.shape.dims.z() < 0.01);
+    CHECK(plate.shape.dims.x() > 0.12);
+  }
+  SUBCASE("a wrong preset, size or unit is named") {
+    const std::string bad = write("bad.yaml", "hand_eye:\n  tag_mount: {preset: glued}\n");
+    CHECK(error(bad) == "hand_eye.tag_mount.preset = 'glued': must be paddle or flat");
+    const std::string two = write("two.yaml", "hand_eye:\n  tag_mount: {xyz_m: [0, 0]}\n");
+    CHECK(error(two).find("hand_eye.tag_mount.xyz_m: must have 3 numbers") == 0);
+    const std::string mm = write("mm.yaml", "hand_eye:\n  tag_mount: {xyz_m: [0, 0, 50]}\n");
+    CHECK(error(mm).find("hand_eye.tag_mount.xyz_m = 50.000000: each must be within +-0.25 m") ==
+          0);
+    const std::string rad = write("rpy.yaml", "hand_eye:\n  tag_mount: {rpy_deg: [0, 0, 400]}\n");
+    CHECK(error(rad).find("hand_eye.tag_mount.rpy_deg = 400.000000") == 0);
+    const std::string typo = write("typo.yaml", "hand_eye:\n  tag_mount: {xyz: [0, 0, 0.05]}\n");
+    CHECK(error(typo) == "unknown key 'hand_eye.tag_mount.xyz' in " + typo);
+  }
+}
+
+

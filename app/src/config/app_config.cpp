@@ -134,6 +134,13 @@ AppConfig AppConfig::load(const std::string& path) {
     s.get("calibration", c.camera.calibration);
     s.get("hand_eye", c.camera.hand_eye);
   });
+  top.section("hand_eye", [&](Section& s) {
+    s.section("tag_mount", [&](Section& m) {
+      m.get("preset", c.hand_eye.tag_mount);
+      m.get("xyz_m", c.hand_eye.tag_mount_xyz_m);
+      m.get("rpy_deg", c.hand_eye.tag_mount_rpy_deg);
+    });
+  });
   top.section("sim", [&](Section& s) {
     int seed = static_cast<int>(c.sim.seed);
     s.get("seed", seed);
@@ -200,6 +207,32 @@ void AppConfig::validate() const {
   if (!(arm.speed > 0.0) || arm.speed > 1000.0) {
     throw std::invalid_argument("arm.speed = " + std::to_string(arm.speed) +
                                 ": must be in (0, 1000]");
+  }
+  if (hand_eye.tag_mount != "paddle" && hand_eye.tag_mount != "flat") {
+    throw std::invalid_argument("hand_eye.tag_mount.preset = '" + hand_eye.tag_mount +
+                                "': must be paddle or flat");
+  }
+  const std::vector<double>& xyz = hand_eye.tag_mount_xyz_m;
+  if (!xyz.empty() && xyz.size() != 3) {
+    throw std::invalid_argument("hand_eye.tag_mount.xyz_m: must have 3 numbers (x, y, z in the "
+                                "tool frame G) [m] or be empty");
+  }
+  for (const double v : xyz) {
+    if (!(std::abs(v) <= HandEyeSettings::kMaxOffsetM)) {
+      throw std::invalid_argument("hand_eye.tag_mount.xyz_m = " + std::to_string(v) +
+                                  ": each must be within +-0.25 m of the TCP (units are metres)");
+    }
+  }
+  const std::vector<double>& rpy = hand_eye.tag_mount_rpy_deg;
+  if (!rpy.empty() && rpy.size() != 3) {
+    throw std::invalid_argument("hand_eye.tag_mount.rpy_deg: must have 3 numbers (roll, pitch, "
+                                "yaw) [deg] or be empty");
+  }
+  for (const double v : rpy) {
+    if (!(std::abs(v) <= 360.0)) {
+      throw std::invalid_argument("hand_eye.tag_mount.rpy_deg = " + std::to_string(v) +
+                                  ": each must be within +-360 deg");
+    }
   }
   if (sim.light_dir_B.size() != 3) {
     throw std::invalid_argument("sim.light_dir_B: must have 3 numbers (x, y, z in B)");

@@ -61,6 +61,21 @@ struct CameraSettings {
   std::string hand_eye;
 };
 
+/// `chessarm calibrate hand-eye` (and play's simulated calibration): where the tag plate sits
+/// in the gripper, X_GT (app/src/play/hand_eye_flow.hpp, docs/play.md).
+struct HandEyeSettings {
+  /// "paddle" (gripped by one edge, the plate plane containing the tool axis, printed face
+  /// along -y_G) or "flat" (across the tool axis, face toward the flange: the wrist hides it
+  /// from a camera above the board).
+  std::string tag_mount = "paddle";
+  /// Overrides of the preset: the tag centre in the tool frame G [m] (3 numbers, each within
+  /// kMaxOffsetM) ...
+  std::vector<double> tag_mount_xyz_m;
+  /// ... and its rotation R_GT = Rz(yaw) Ry(pitch) Rx(roll), [roll, pitch, yaw] [deg].
+  std::vector<double> tag_mount_rpy_deg;
+  static constexpr double kMaxOffsetM = 0.25;
+};
+
 struct SimSettings {
   unsigned seed = 1;
   double noise_sigma = 2.0;        ///< sensor noise [grey levels]
@@ -92,6 +107,7 @@ struct AppConfig {
   EngineSettings engine;
   ArmSettings arm;
   CameraSettings camera;
+  HandEyeSettings hand_eye;
   SimSettings sim;
   planner::PlannerConfig planner = planner::default_planner_config();
 

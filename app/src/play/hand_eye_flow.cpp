@@ -73,6 +73,26 @@ Eigen::Isometry3d tag_mount_X_GT(TagMount mount, double plate_size_m) {
   return X_GT;
 }
 
+HandEyeFlowOptions hand_eye_options(const AppConfig& config) {
+  const HandEyeSettings& h = config.hand_eye;
+  HandEyeFlowOptions o;
+  o.X_GT = tag_mount_X_GT(h.tag_mount == "flat" ? TagMount::kFlat : TagMount::kPaddle,
+                          o.plate_size_m);
+  if (h.tag_mount_xyz_m.size() == 3) {
+    o.X_GT.translation() =
+        Eigen::Vector3d(h.tag_mount_xyz_m[0], h.tag_mount_xyz_m[1], h.tag_mount_xyz_m[2]);
+  }
+  if (h.tag_mount_rpy_deg.size() == 3) {
+    constexpr double kDeg = M_PI / 180.0;
+    o.X_GT.linear() =
+        (Eigen::AngleAxisd(h.tag_mount_rpy_deg[2] * kDeg, Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(h.tag_mount_rpy_deg[1] * kDeg, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(h.tag_mount_rpy_deg[0] * kDeg, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+  }
+  return o;
+}
+
 planner::HeldTool tag_plate_tool(const HandEyeFlowOptions& options) {
   const double side = options.plate_size_m + 0.01;
   return planner::HeldTool::box("tag plate",

@@ -33,6 +33,7 @@
 #include "play/arm_link.hpp"
 #include "play/camera_source.hpp"
 #include "play/hand_eye_view.hpp"
+#include "config/app_config.hpp"
 #include "sim/world.hpp"
 
 namespace chessarm::app {
@@ -87,6 +88,10 @@ struct HandEyeFlowOptions {
   /// Fewest measured poses for a solution (below: kTooFewSamples, nothing saved).
   int min_poses = 8;
 };
+
+/// The options from the configuration: the tag mount of `hand_eye.tag_mount` (its preset,
+/// then the xyz_m / rpy_deg overrides). @pre config.validate() passed.
+HandEyeFlowOptions hand_eye_options(const AppConfig& config);
 
 /// The tag plate as the planner's held tool: a box of the plate's size plus 5 mm on every
 /// edge and 2 mm on each face, posed at X_GT.
