@@ -419,7 +419,7 @@ class Session {
   Eigen::Isometry3d calibrate_hand_eye(const std::string& path) {
     auto q0 = arm_->q();
     if (!q0) throw Abort{kPlayFailed, "arm: " + q0.error().message};
-    HandEyeFlowOptions ho;
+    HandEyeFlowOptions ho = hand_eye_options(cfg_);
     ho.out_path = path;
     HandEyeSimCamera frames(*world_, *arm_, pcfg_.model, camera_model_, X_RC_true_,
                             world_->X_RB(), render_, ho);
