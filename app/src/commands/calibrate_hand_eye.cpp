@@ -94,14 +94,15 @@ int run_calibrate_hand_eye(const Args& args) {
                    "(planner.X_RB of the config) and the board the camera sees at start-up, or "
                    "--rough-camera. Every motion is checked by the planner (limits, collisions of "
                    "the arm, the gripper and the tag plate -- a 120 mm square, modelled as its "
-                   "circumscribed disc -- with the board and the pieces) before it is streamed; "
+                   "box -- with the board and the pieces) before it is streamed; "
                    "the arm returns to its start pose also when the calibration fails. Simulated arm and camera by default (the report adds "
                    "the errors against the simulated ground truth); --serial and --camera run "
                    "it on hardware (the report gives residuals and the conditioning). Put the "
-                   "tag plate (id 100, 80 mm, on a 120 mm square plate held flat across the tool "
-                   "axis, centre 10 mm beyond the TCP, printed face TOWARD the flange) in the "
-                   "gripper first; with a camera above the board the wrist and fingers then "
-                   "partly cover the tag (docs/play.md).\n"
+                   "tag plate (id 100, 80 mm, on a 120 mm square plate) in the gripper first, as "
+                   "--tag-mount / hand_eye.tag_mount says: paddle (default; gripped 10 mm deep by "
+                   "one edge, the plate's plane along the tool axis, centre 50 mm beyond the TCP, "
+                   "printed face along -y_G) or flat (across the tool axis, face toward the "
+                   "flange: the wrist hides it from a camera above the board; docs/play.md).\n"
                    "Exit codes: 0 saved, 1 failed (arm, camera, tag not seen), 2 bad input.");
   p.option("config", "FILE", "YAML configuration")
       .option("serial", "PATH", "the AR4 Teensy's serial device (default: simulated arm)")
@@ -119,6 +120,8 @@ int run_calibrate_hand_eye(const Args& args) {
       .option("sim-board-offset", "DX,DY,YAW_DEG",
               "simulation: the true board off its nominal pose (planner.board_pose) by DX, DY "
               "[m, |d| <= 0.1] along the board axes and YAW [deg, |yaw| <= 15] about its centre")
+      .option("tag-mount", "PRESET", "the tag plate in the gripper: paddle or flat "
+              "(hand_eye.tag_mount.preset)")
       .option("seed", "N", "pose selection seed", "7")
       .option("speed", "X", "simulation speed")
       .option("board-frames", "N", "frames fitted together for the board pose X_RB", "10")
@@ -132,6 +135,12 @@ int run_calibrate_hand_eye(const Args& args) {
   if (auto v = p.get_double("noise")) cfg.sim.noise_sigma = *v;
   if (auto v = p.get_double("speed")) cfg.arm.speed = *v;
   if (p.has("calibrate")) cfg.arm.calibrate = true;
+  if (auto v = p.get("tag-mount")) {
+    if (*v != "paddle" && *v != "flat") {
+      throw cli::UsageError("--tag-mount '" + *v + "': must be paddle or flat");
+    }
+    cfg.hand_eye.tag_mount = *v;
+  }
   if (auto v = p.get("sim-board-offset")) cfg.sim.set_board_offset(*v);
   cfg.validate();
   const bool sim = cfg.arm.serial.empty();
@@ -142,7 +151,7 @@ int run_calibrate_hand_eye(const Args& args) {
         (sim ? "the real camera cannot see the simulated arm's tag"
              : "the simulated camera cannot see the real arm"));
   }
-  HandEyeFlowOptions ho;
+  HandEyeFlowOptions ho = hand_eye_options(cfg);
   ho.out_path = *p.get("out");
   // Bounded before the narrowing casts (and the flow's poses * 12 candidate budget).
   const auto poses = *p.get_int("poses");
