@@ -132,7 +132,7 @@ TEST_CASE("Soak: the fault schedule is a pure function of the seed and spreads e
     }
     CHECK(kills <= 1);
   }
-  // 30 faults over 10 kinds drawn from seeded shuffles: every kind comes up.
+  // 30 faults over 11 kinds drawn from seeded shuffles: every kind comes up.
   for (const auto& k : soak::fault_kinds()) CHECK_MESSAGE(count[k] >= 2, k);
   o.seed = 78;
   CHECK(soak::schedule(o)[0].seed != a[0].seed);
