@@ -217,7 +217,7 @@ HandEyeSimCamera::HandEyeSimCamera(const sim::World& world, ArmLink& arm,
                                    const arm::RobotModel& model, vision::CameraModel camera,
                                    const Eigen::Isometry3d& X_RC_true,
                                    const Eigen::Isometry3d& X_RB_true,
-                                   vision::RenderOptions render, const HandEyeFlowOptions& options,
+                                   vision::RenderOptions render, HandEyeFlowOptions options,
                                    const planner::GripperGeometry& gripper)
     : world_(world),
       arm_(arm),
@@ -226,7 +226,7 @@ HandEyeSimCamera::HandEyeSimCamera(const sim::World& world, ArmLink& arm,
       X_RC_true_(X_RC_true),
       X_CB_true_(X_RC_true.inverse() * X_RB_true),
       render_(std::move(render)),
-      options_(options),
+      options_(std::move(options)),
       painter_(model, gripper) {
   CHESSARM_ASSERT(arm.emulator() != nullptr);
 }

@@ -200,8 +200,7 @@ class HandEyeSimCamera : public FrameSource {
   HandEyeSimCamera(const sim::World& world, ArmLink& arm, const arm::RobotModel& model,
                    vision::CameraModel camera, const Eigen::Isometry3d& X_RC_true,
                    const Eigen::Isometry3d& X_RB_true, vision::RenderOptions render,
-                   const HandEyeFlowOptions& options,
-                   const planner::GripperGeometry& gripper = {});
+                   HandEyeFlowOptions options, const planner::GripperGeometry& gripper = {});
   Expected<cv::Mat, FrameError> grab() override;
   std::string describe() const override { return "simulated camera (with the hand-eye tag)"; }
   /// The tag's true pose in the last frame (empty before the first, if it was behind the

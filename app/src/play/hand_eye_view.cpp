@@ -130,8 +130,8 @@ cv::Rect image_bounds(const vision::CameraModel& camera, const Eigen::Isometry3d
   const cv::Rect all(0, 0, camera.width_px, camera.height_px);
   double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
   for (int i = 0; i < 27; ++i) {
-    const Eigen::Vector3d p_S((i % 3 - 1) * half.x(), (i / 3 % 3 - 1) * half.y(),
-                              (i / 9 - 1) * half.z());
+    const int sx = i % 3 - 1, sy = i / 3 % 3 - 1, sz = i / 9 - 1;
+    const Eigen::Vector3d p_S(sx * half.x(), sy * half.y(), sz * half.z());
     const Eigen::Vector3d p_C = X_CS * p_S;
     if (p_C.z() < 0.02) return all;
     const auto uv = camera.project(p_C);
@@ -176,7 +176,7 @@ cv::Mat ArmPainter::paint(cv::Mat& image, const vision::CameraModel& camera,
                           double finger_opening_m) {
   CHESSARM_ASSERT(image.type() == CV_8UC3 && image.size() == camera.size());
   const cv::Mat& ray = rays(camera);
-  cv::Mat depth(image.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+  cv::Mat depth(image.size(), CV_32F, cv::Scalar(std::numeric_limits<double>::infinity()));
   const std::vector<Eigen::Isometry3d> X_RS =
       planner::robot_body_poses(model_, bodies_, q, finger_opening_m);
   for (std::size_t i = 0; i < bodies_.size(); ++i) {
@@ -190,10 +190,10 @@ cv::Mat ArmPainter::paint(cv::Mat& image, const vision::CameraModel& camera,
     const cv::Rect box = image_bounds(camera, X_CS, half_extents(body.shape));
     for (int v = box.y; v < box.y + box.height; ++v) {
       for (int u = box.x; u < box.x + box.width; ++u) {
-        const cv::Vec2f& xy = ray.at<cv::Vec2f>(v, u);
+        const auto& xy = ray.at<cv::Vec2f>(v, u);
         const Eigen::Vector3d d_C(xy[0], xy[1], 1.0);
         const Hit hit = intersect(body.shape, o_S, R_SC * d_C);
-        float& z = depth.at<float>(v, u);
+        auto& z = depth.at<float>(v, u);
         if (!(hit.t < z)) continue;  // the ray's z is 1: t is the depth
         z = static_cast<float>(hit.t);
         const double facing = std::abs((X_CS.linear() * hit.n).normalized().dot(d_C.normalized()));
