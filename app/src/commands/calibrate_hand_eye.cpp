@@ -224,7 +224,7 @@ int run_calibrate_hand_eye(const Args& args) {
     const Eigen::Isometry3d X_RC_true = pcfg.X_RB * sim_camera_pose(cfg).inverse();
     X_CB_true = X_RC_true.inverse() * world->X_RB();
     auto sc = std::make_unique<HandEyeSimCamera>(*world, **arm, pcfg.model, *cam, X_RC_true,
-                                                 world->X_RB(), ro, ho);
+                                                 world->X_RB(), ro, ho, pcfg.gripper);
     if (hide_percent > 0) sc->hide_tag(hide_percent / 100.0, ho.seed);
     HandEyeSimCamera* scp = sc.get();
     truth = HandEyeTruth{X_RC_true, [scp] { return scp->last_X_CT_true(); }};

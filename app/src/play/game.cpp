@@ -422,7 +422,7 @@ class Session {
     HandEyeFlowOptions ho = hand_eye_options(cfg_);
     ho.out_path = path;
     HandEyeSimCamera frames(*world_, *arm_, pcfg_.model, camera_model_, X_RC_true_,
-                            world_->X_RB(), render_, ho);
+                            world_->X_RB(), render_, ho, pcfg_.gripper);
     if (opt_.sim_hide_tag_percent > 0) frames.hide_tag(opt_.sim_hide_tag_percent / 100.0, ho.seed);
     const HandEyeTruth truth{X_RC_true_, [&frames] { return frames.last_X_CT_true(); }};
     auto rough = rough_camera_from_board(frames, camera_model_, pcfg_.board, pcfg_.X_RB);
