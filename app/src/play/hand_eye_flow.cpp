@@ -537,17 +537,4 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
   return out;
 }
 
-Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
-    ArmLink& arm, sim::World& world, const planner::PlannerConfig& config,
-    const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC_true,
-    const vision::RenderOptions& render, const board::Position& position,
-    const HandEyeFlowOptions& options, std::ostream& log) {
-  HandEyeSimCamera frames(world, arm, config.model, camera, X_RC_true, config.X_RB, render,
-                          options, config.gripper);
-  auto rough = rough_camera_from_board(frames, camera, config.board, config.X_RB);
-  if (!rough) return Unexpected(rough.error());
-  HandEyeTruth truth{X_RC_true, [&frames] { return frames.last_X_CT_true(); }};
-  return run_hand_eye_flow(arm, frames, config, camera, *rough, position, options, log, &truth);
-}
-
 }  // namespace chessarm::app

@@ -97,7 +97,7 @@ HandEyeFlowOptions hand_eye_options(const AppConfig& config);
 /// edge and 2 mm on each face, posed at X_GT.
 planner::HeldTool tag_plate_tool(const HandEyeFlowOptions& options);
 
-/// The centre of the pose generator's tag positions: 25 cm above the board surface, 10 cm
+/// The centre of the pose generator's tag positions: 25 cm above the board surface, 5 cm
 /// beyond the board centre away from the robot base [m] in R. Beyond the centre because with
 /// the paddle mount the wrist is 15-20 cm behind the tag toward the base: above the board
 /// centre it would need J3 beyond its limit (measured: 3 of 40 candidates reachable there).
@@ -200,7 +200,7 @@ class HandEyeSimCamera : public FrameSource {
   HandEyeSimCamera(const sim::World& world, ArmLink& arm, const arm::RobotModel& model,
                    vision::CameraModel camera, const Eigen::Isometry3d& X_RC_true,
                    const Eigen::Isometry3d& X_RB_true, vision::RenderOptions render,
-                   HandEyeFlowOptions options, const planner::GripperGeometry& gripper = {});
+                   HandEyeFlowOptions options, const planner::GripperGeometry& gripper);
   Expected<cv::Mat, FrameError> grab() override;
   std::string describe() const override { return "simulated camera (with the hand-eye tag)"; }
   /// The tag's true pose in the last frame (empty before the first, if it was behind the
@@ -246,15 +246,6 @@ Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
     ArmLink& arm, FrameSource& frames, const planner::PlannerConfig& config,
     const vision::CameraModel& camera, const RoughCamera& rough, const board::Position& position,
     const HandEyeFlowOptions& options, std::ostream& log, const HandEyeTruth* truth = nullptr);
-
-/// The simulation's procedure as `chessarm play` runs it when no calibration exists: a
-/// HandEyeSimCamera, the rough camera pose from the board, the flow above with the truth for
-/// the report (config.X_RB is the true board pose of `world`).
-Expected<HandEyeFlowResult, HandEyeError> run_hand_eye_flow(
-    ArmLink& arm, sim::World& world, const planner::PlannerConfig& config,
-    const vision::CameraModel& camera, const Eigen::Isometry3d& X_RC_true,
-    const vision::RenderOptions& render, const board::Position& position,
-    const HandEyeFlowOptions& options, std::ostream& log);
 
 /// A single tag seen in an image.
 struct TagMeasurement {
