@@ -15,7 +15,6 @@
 #include "chessarm/arm/ik.hpp"
 #include "chessarm/arm/kinematics.hpp"
 #include "chessarm/vision/renderer.hpp"
-#include <opencv2/imgcodecs.hpp>
 #include "config/app_config.hpp"
 #include "play/camera_source.hpp"
 #include "play/hand_eye_flow.hpp"
@@ -109,7 +108,6 @@ TEST_CASE("HandEye view: the wrist hides a flat-mounted tag from the camera abov
       REQUIRE(d.X_CT.has_value());
       CHECK(d.visibility.visible_fraction() > 0.99);
       auto m = app::measure_tag(image, s.cam, o.tag_id, o.tag_size_m);
-      if (!m) cv::imwrite("/tmp/mount_paddle.png", image);
       REQUIRE(m.has_value());
       // Every detected corner on the true one's projection (the undistorted image).
       const Eigen::Matrix3d K = Eigen::Map<const Eigen::Matrix3d>(s.cam.K().val).transpose();
@@ -241,10 +239,9 @@ TEST_CASE("HandEye: the tag mount is a config key, bounded, and sets X_GT and th
     const std::string two = write("two.yaml", "hand_eye:\n  tag_mount: {xyz_m: [0, 0]}\n");
     CHECK(error(two).find("hand_eye.tag_mount.xyz_m: must have 3 numbers") == 0);
     const std::string mm = write("mm.yaml", "hand_eye:\n  tag_mount: {xyz_m: [0, 0, 50]}\n");
-    CHECK(error(mm).find("hand_eye.tag_mount.xyz_m = 50.000000: each must be within +-0.25 m") ==
-          0);
+    CHECK(error(mm).find("hand_eye.tag_mount.xyz_m = 50: each must be within +-0.25 m") == 0);
     const std::string rad = write("rpy.yaml", "hand_eye:\n  tag_mount: {rpy_deg: [0, 0, 400]}\n");
-    CHECK(error(rad).find("hand_eye.tag_mount.rpy_deg = 400.000000") == 0);
+    CHECK(error(rad) == "hand_eye.tag_mount.rpy_deg = 400: each must be within +-360 deg");
     const std::string typo = write("typo.yaml", "hand_eye:\n  tag_mount: {xyz: [0, 0, 0.05]}\n");
     CHECK(error(typo) == "unknown key 'hand_eye.tag_mount.xyz' in " + typo);
   }

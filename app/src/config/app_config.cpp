@@ -219,8 +219,9 @@ void AppConfig::validate() const {
   }
   for (const double v : xyz) {
     if (!(std::abs(v) <= HandEyeSettings::kMaxOffsetM)) {
-      throw std::invalid_argument("hand_eye.tag_mount.xyz_m = " + std::to_string(v) +
-                                  ": each must be within +-0.25 m of the TCP (units are metres)");
+      throw std::invalid_argument("hand_eye.tag_mount.xyz_m = " + num(v) +
+                                  ": each must be within +-" + num(HandEyeSettings::kMaxOffsetM) +
+                                  " m of the TCP (units are metres)");
     }
   }
   const std::vector<double>& rpy = hand_eye.tag_mount_rpy_deg;
@@ -230,7 +231,7 @@ void AppConfig::validate() const {
   }
   for (const double v : rpy) {
     if (!(std::abs(v) <= 360.0)) {
-      throw std::invalid_argument("hand_eye.tag_mount.rpy_deg = " + std::to_string(v) +
+      throw std::invalid_argument("hand_eye.tag_mount.rpy_deg = " + num(v) +
                                   ": each must be within +-360 deg");
     }
   }
