@@ -124,7 +124,9 @@ Eigen::Vector3d half_extents(const Shape& s) {
 // Pixel rectangle [u0, u1] x [v0, v1] that holds the projection of the box of half extents
 // `half` at X_CS: 27 points of the box (corners, edge and face centres) projected through the
 // lens, plus 4 px for the curvature distortion gives its edges; the whole image when part of
-// the box is behind or near the camera.
+// the box is behind or near the camera: a body crossing the camera's plane has an image
+// unbounded toward the edges, which the points in front of it do not bound (it would take
+// clipping the box at the near plane). Never the case in the hand-eye poses (camera ~1 m away).
 cv::Rect image_bounds(const vision::CameraModel& camera, const Eigen::Isometry3d& X_CS,
                       const Eigen::Vector3d& half) {
   const cv::Rect all(0, 0, camera.width_px, camera.height_px);

@@ -15,6 +15,12 @@ namespace chessarm::planner {
 /// A rigid tool held in the gripper (e.g. the hand-eye calibration plate): one collision
 /// shape (scene.hpp) fixed in the tool frame G. It may touch the fingers and palm that hold
 /// it; every other contact -- pieces, board, table, tray, the arm's links -- is a collision.
+/// plan_joint_motion checks the fingers fully open (max_opening_m, 28 mm) although they are
+/// closed on the tool: for the 4 mm hand-eye plate the real fingers span 2-8 mm either side of
+/// the plate's mid-plane, the checked ones 14-20 mm, the plate's box (2 mm per face) 0-4 mm.
+/// This errs on the safe side for anything wider than the open jaws' gap, which meets the
+/// open fingers first; only a body thinner than that gap entering it could touch the closed
+/// fingers' outer 4 mm unchecked.
 struct HeldTool {
   std::string name = "held tool";
   Shape shape;  ///< centred at the origin of its frame S
