@@ -46,8 +46,8 @@ sim:
   camera_eye_B: [0.195, 0.115, 0.80]     # true camera position in the nominal board frame [m]
   camera_target_B: [0.195, 0.195, 0.0]   # the point it looks at [m]
   board_offset_x_m: 0.0      # the true board off planner.board_pose (centre shift along the
-  board_offset_y_m: 0.0      #   nominal board axes, |d| <= 0.1 m; yaw about the centre,
-  board_offset_yaw_deg: 0.0  #   |yaw| <= 15 deg), as a board placed by hand is
+  board_offset_y_m: 0.0      #   nominal board axes, |d| <= 0.05 m; yaw about the centre,
+  board_offset_yaw_deg: 0.0  #   |yaw| <= 5 deg), as a board placed by hand is
 board:
   square_size_m: 0.040
   border_width_m: 0.035

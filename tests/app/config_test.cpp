@@ -6,6 +6,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "config/app_config.hpp"
 
@@ -115,18 +116,87 @@ TEST_CASE("Config: a board offset beyond its bounds or badly written is refused 
         "--sim-board-offset '0.03,-0.02': needs 3 numbers DX,DY [m],YAW [deg]");
   CHECK(offset_error("0.03,x,3") == "--sim-board-offset '0.03,x,3': 'x' is not a number");
   CHECK(offset_error("30,0,0") ==
-        "--sim-board-offset '30,0,0': the shift must be within +-0.1 m in x and y (units are "
+        "--sim-board-offset '30,0,0': the shift must be within +-0.05 m in x and y (units are "
         "metres)");
-  CHECK(offset_error("0,0,-16") == "--sim-board-offset '0,0,-16': the yaw must be within +-15 deg");
-  CHECK(offset_error("0.1,-0.1,15").empty());
-  const std::string path = write_config("offset_far.yaml", "sim:\n  board_offset_yaw_deg: 20\n");
-  CHECK(load_error(path) == "sim.board_offset_yaw_deg = 20: must be in [-15, 15] deg");
+  // The bound is what the hand-eye calibration is tested at (0.05 m, 5 deg): just beyond it
+  // is refused, the bound itself is accepted.
+  CHECK(offset_error("0.051,0,0") ==
+        "--sim-board-offset '0.051,0,0': the shift must be within +-0.05 m in x and y (units are "
+        "metres)");
+  CHECK(offset_error("0,0,-5.1") == "--sim-board-offset '0,0,-5.1': the yaw must be within +-5 deg");
+  CHECK(offset_error("0.05,-0.05,5").empty());
+  const std::string path = write_config("offset_far.yaml", "sim:\n  board_offset_yaw_deg: 6\n");
+  CHECK(load_error(path) == "sim.board_offset_yaw_deg = 6: must be in [-5, 5] deg");
+  const std::string far_x = write_config("offset_far_x.yaml", "sim:\n  board_offset_x_m: 0.06\n");
+  CHECK(load_error(far_x) == "sim.board_offset_x_m = 0.06: must be in [-0.05, 0.05] m");
+}
+
+TEST_CASE("Config: a board offset with a real arm or a real camera is refused, naming the device") {
+  auto hw_error = [](bool real_arm, bool real_camera) -> std::string {
+    AppConfig c = AppConfig::defaults();
+    if (real_arm) c.arm.serial = "/dev/ttyACM0";
+    if (real_camera) c.camera.source = "0";
+    c.sim.board_offset_yaw_deg = 1;
+    try {
+      c.validate();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  CHECK(hw_error(false, false).empty());
+  CHECK(hw_error(true, false) ==
+        "sim.board_offset: the real arm (arm.serial) works on the real board; the offset is for "
+        "the simulation only (simulated arm and camera)");
+  CHECK(hw_error(false, true) ==
+        "sim.board_offset: the real camera (camera.source) looks on the real board; the offset "
+        "is for the simulation only (simulated arm and camera)");
+  CHECK(hw_error(true, true) ==
+        "sim.board_offset: the real arm (arm.serial) and camera (camera.source) work on the real "
+        "board; the offset is for the simulation only (simulated arm and camera)");
   AppConfig hw = AppConfig::defaults();
   hw.arm.serial = "/dev/ttyACM0";
-  hw.camera.source = "0";
-  hw.sim.board_offset_x_m = 0.01;
-  CHECK_THROWS_WITH_AS(hw.validate(),
-                       "sim.board_offset: the real arm and camera see the real board; the offset "
-                       "is for the simulation only",
-                       std::invalid_argument);
+  CHECK_NOTHROW(hw.validate());  // no offset: the real arm is fine
+}
+
+TEST_CASE("Config: a resumed game keeps its board offset; a different one is refused") {
+  chessarm::app::SimSettings stored;
+  stored.set_board_offset("0.03,-0.02,3");
+  SUBCASE("none given: the stored one is taken") {
+    chessarm::app::SimSettings s;
+    s.resume_board_offset(stored.board_offset());
+    CHECK(s.board_offset() == std::vector<double>{0.03, -0.02, 3.0});
+  }
+  SUBCASE("the same one given") {
+    chessarm::app::SimSettings s = stored;
+    s.resume_board_offset(stored.board_offset());
+    CHECK(s.board_offset() == std::vector<double>{0.03, -0.02, 3.0});
+  }
+  SUBCASE("a record without one (older games): no offset") {
+    chessarm::app::SimSettings s;
+    s.resume_board_offset({});
+    CHECK(s.board_offset() == std::vector<double>{0, 0, 0});
+  }
+  SUBCASE("a different one, or one on a game played without") {
+    chessarm::app::SimSettings s;
+    s.set_board_offset("0.03,-0.02,2");
+    CHECK_THROWS_WITH_AS(s.resume_board_offset(stored.board_offset()),
+                         "sim.board_offset 0.03,-0.02,2 differs from the game's 0.03,-0.02,3 "
+                         "(the board cannot move in a resumed game; give the game's offset or "
+                         "none)",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(s.resume_board_offset({}),
+                         "sim.board_offset 0.03,-0.02,2 differs from the game's 0,0,0 (the board "
+                         "cannot move in a resumed game; give the game's offset or none)",
+                         std::invalid_argument);
+  }
+  SUBCASE("a malformed or out-of-bounds stored one") {
+    chessarm::app::SimSettings s;
+    CHECK_THROWS_WITH_AS(s.resume_board_offset({0.01, 0.02}),
+                         "the game's set-up: sim_board_offset must be 3 numbers [x_m, y_m, yaw_deg]",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(s.resume_board_offset({0, 0, 20}),
+                         "the game's set-up: sim_board_offset: the yaw must be within +-5 deg",
+                         std::invalid_argument);
+  }
 }

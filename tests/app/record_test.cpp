@@ -3,7 +3,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
+#include "config/app_config.hpp"
 #include "game/record.hpp"
 
 namespace fs = std::filesystem;
@@ -51,6 +53,25 @@ TEST_CASE("GameRecord: every appended ply is on disk and reopens in order") {
   CHECK(again->entries()[1].uci == "e7e5");
   CHECK(again->entries()[0].timings["arm_s"].get<double>() == doctest::Approx(1.5));
   CHECK(again->setup().settings["elo"].get<int>() == 1500);
+  fs::remove_all(dir);
+}
+
+// play stores the simulated board offset in game.json; play --resume reads it back and
+// rebuilds the world there (SimSettings::resume_board_offset).
+TEST_CASE("GameRecord: the board offset of the set-up survives reopening for resume") {
+  const fs::path dir = fresh_dir("offset");
+  chessarm::app::SimSettings played;
+  played.set_board_offset("-0.05,0.04,-5");
+  REQUIRE(GameRecord::create(dir, GameSetup{"startfen", "white",
+                                            {{"sim_board_offset", played.board_offset()}}})
+              .has_value());
+  CHECK(slurp(dir / "game.json").find("\"sim_board_offset\"") != std::string::npos);
+  auto again = GameRecord::open(dir);
+  REQUIRE(again.has_value());
+  chessarm::app::SimSettings resumed;  // --resume without the option
+  resumed.resume_board_offset(
+      again->setup().settings.at("sim_board_offset").get<std::vector<double>>());
+  CHECK(resumed.board_offset() == played.board_offset());
   fs::remove_all(dir);
 }
 

@@ -121,6 +121,29 @@ TEST_CASE("HandEye: a board 3 cm and 3 deg off its nominal pose: X_RB to 1 mm / 
   }
 }
 
+// At the bound of sim.board_offset (SimSettings::kMaxBoardOffsetM / kMaxBoardOffsetYawDeg),
+// shifted toward the arm (+y_B, rank 8 is on the arm's side): the calibration planned against
+// the nominal board still sees its tag and measures the TRUE board.
+TEST_CASE("HandEye: a board at the offset bound (5 cm, 5 cm, 5 deg) calibrates to 1 mm / 0.1 deg") {
+  const fs::path d = cli_run::scratch("handeye_offset_bound");
+  const auto r = cli_run::run(CHESSARM_EXE,
+                              {"calibrate", "hand-eye", "--json", "--speed", "3",
+                               "--sim-board-offset", "0.05,0.05,5", "--out",
+                               (d / "hand_eye.yaml").string()},
+                              d, "calibrate");
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j.at("X_RB_nominal_error").at("rotation_rad").get<double>() ==
+        doctest::Approx(5 * kDeg).epsilon(1e-6));
+  CHECK(j.at("X_RB_nominal_error").at("translation_m").get<double>() > 0.060);
+  CHECK(j.at("samples").get<int>() >= 20);
+  CHECK(j.at("X_RC_error").at("translation_m").get<double>() <= 1e-3);
+  CHECK(j.at("X_RC_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
+  CHECK(j.at("X_RB_error").at("translation_m").get<double>() <= 1e-3);
+  CHECK(j.at("X_RB_error").at("rotation_rad").get<double>() <= 0.1 * kDeg);
+}
+
 TEST_CASE("HandEye: a rough camera pose 3 cm and 3 deg off still calibrates to 1 mm / 0.1 deg") {
   const Eigen::Isometry3d X_RC = true_X_RC();
   Eigen::Isometry3d rough = X_RC;

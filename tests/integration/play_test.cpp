@@ -443,7 +443,7 @@ TEST_CASE("Play: a board offset beyond its bounds is refused before anything sta
   const Run r = run({"play", "--game-dir", (d / "game").string(), "--sim-board-offset", "0.2,0,0"},
                     d / "log.txt");
   CHECK(r.exit_code == 2);
-  CHECK(r.output.find("--sim-board-offset '0.2,0,0': the shift must be within +-0.1 m") !=
+  CHECK(r.output.find("--sim-board-offset '0.2,0,0': the shift must be within +-0.05 m") !=
         std::string::npos);
   CHECK_FALSE(fs::exists(d / "game"));
 }

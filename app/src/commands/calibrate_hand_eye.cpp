@@ -119,7 +119,7 @@ int run_calibrate_hand_eye(const Args& args) {
               "simulation fault: the tag is hidden in PERCENT % of the frames (an occluder)")
       .option("sim-board-offset", "DX,DY,YAW_DEG",
               "simulation: the true board off its nominal pose (planner.board_pose) by DX, DY "
-              "[m, |d| <= 0.1] along the board axes and YAW [deg, |yaw| <= 15] about its centre")
+              "[m, |d| <= 0.05] along the board axes and YAW [deg, |yaw| <= 5] about its centre")
       .option("tag-mount", "PRESET", "the tag plate in the gripper: paddle or flat "
               "(hand_eye.tag_mount.preset)")
       .option("seed", "N", "pose selection seed", "7")
@@ -192,7 +192,9 @@ int run_calibrate_hand_eye(const Args& args) {
   }
   // The collision world: the start position on the nominal board (pcfg.X_RB). In simulation
   // the world's board lies at the true pose (sim.board_offset off the nominal one), which only
-  // the simulated world, the simulated camera and the report's errors use.
+  // the simulated world, the simulated camera and the report's errors use. Nothing checks the
+  // motions against the true pieces: this relies on the poses being far above the pieces for
+  // any board within the offset bound (docs/play.md, "Session 5 follow-up").
   const board::Position start = board::Position::start();
   std::unique_ptr<sim::World> world;
   if (sim) {

@@ -33,7 +33,7 @@ int run_play(const Args& args) {
       .option("seed", "N", "simulation seed")
       .option("sim-board-offset", "DX,DY,YAW_DEG",
               "simulation: the true board off its nominal pose (planner.board_pose) by DX, DY "
-              "[m, |d| <= 0.1] along the board axes and YAW [deg, |yaw| <= 15] about its centre")
+              "[m, |d| <= 0.05] along the board axes and YAW [deg, |yaw| <= 5] about its centre")
       .option("sim-hide-tag", "PERCENT",
               "simulation fault: the built-in hand-eye calibration's tag is hidden in PERCENT % "
               "of the frames")

@@ -1,5 +1,6 @@
 #include "config/app_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -256,13 +257,32 @@ void AppConfig::validate() const {
           "deg");
   const bool offset = sim.board_offset_x_m != 0 || sim.board_offset_y_m != 0 ||
                       sim.board_offset_yaw_deg != 0;
-  if (offset && !arm.serial.empty() && !camera.source.empty()) {
-    throw std::invalid_argument(
-        "sim.board_offset: the real arm and camera see the real board; the offset is for the "
-        "simulation only");
+  if (offset && (!arm.serial.empty() || !camera.source.empty())) {
+    const std::string real = !arm.serial.empty() && !camera.source.empty()
+                                 ? "the real arm (arm.serial) and camera (camera.source) work"
+                             : !arm.serial.empty() ? "the real arm (arm.serial) works"
+                                                   : "the real camera (camera.source) looks";
+    throw std::invalid_argument("sim.board_offset: " + real +
+                                " on the real board; the offset is for the simulation only "
+                                "(simulated arm and camera)");
   }
   planner.validate();
 }
+
+namespace {
+void check_board_offset_bounds(const std::string& what, const std::vector<double>& v) {
+  if (std::abs(v[0]) > SimSettings::kMaxBoardOffsetM ||
+      std::abs(v[1]) > SimSettings::kMaxBoardOffsetM) {
+    throw std::invalid_argument(what + ": the shift must be within +-" +
+                                num(SimSettings::kMaxBoardOffsetM) +
+                                " m in x and y (units are metres)");
+  }
+  if (std::abs(v[2]) > SimSettings::kMaxBoardOffsetYawDeg) {
+    throw std::invalid_argument(what + ": the yaw must be within +-" +
+                                num(SimSettings::kMaxBoardOffsetYawDeg) + " deg");
+  }
+}
+}  // namespace
 
 void SimSettings::set_board_offset(const std::string& text) {
   const std::string what = "--sim-board-offset '" + text + "'";
@@ -290,17 +310,36 @@ void SimSettings::set_board_offset(const std::string& text) {
   if (v.size() != 3) {
     throw std::invalid_argument(what + ": needs 3 numbers DX,DY [m],YAW [deg]");
   }
-  if (std::abs(v[0]) > kMaxBoardOffsetM || std::abs(v[1]) > kMaxBoardOffsetM) {
-    throw std::invalid_argument(what + ": the shift must be within +-" + num(kMaxBoardOffsetM) +
-                                " m in x and y (units are metres)");
-  }
-  if (std::abs(v[2]) > kMaxBoardOffsetYawDeg) {
-    throw std::invalid_argument(what + ": the yaw must be within +-" +
-                                num(kMaxBoardOffsetYawDeg) + " deg");
-  }
+  check_board_offset_bounds(what, v);
   board_offset_x_m = v[0];
   board_offset_y_m = v[1];
   board_offset_yaw_deg = v[2];
+}
+
+std::vector<double> SimSettings::board_offset() const {
+  return {board_offset_x_m, board_offset_y_m, board_offset_yaw_deg};
+}
+
+void SimSettings::resume_board_offset(const std::vector<double>& stored) {
+  const std::vector<double> was = stored.empty() ? std::vector<double>{0, 0, 0} : stored;
+  const auto finite = [](double x) { return std::isfinite(x); };
+  if (was.size() != 3 || !std::all_of(was.begin(), was.end(), finite)) {
+    throw std::invalid_argument(
+        "the game's set-up: sim_board_offset must be 3 numbers [x_m, y_m, yaw_deg]");
+  }
+  check_board_offset_bounds("the game's set-up: sim_board_offset", was);
+  const std::vector<double> now = board_offset();
+  const bool given = now != std::vector<double>{0, 0, 0};
+  if (given && now != was) {
+    throw std::invalid_argument("sim.board_offset " + num(now[0]) + "," + num(now[1]) + "," +
+                                num(now[2]) + " differs from the game's " + num(was[0]) + "," +
+                                num(was[1]) + "," + num(was[2]) +
+                                " (the board cannot move in a resumed game; give the game's "
+                                "offset or none)");
+  }
+  board_offset_x_m = was[0];
+  board_offset_y_m = was[1];
+  board_offset_yaw_deg = was[2];
 }
 
 Eigen::Isometry3d sim_board_pose_true(const AppConfig& config) {

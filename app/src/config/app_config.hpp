@@ -95,11 +95,23 @@ struct SimSettings {
   double board_offset_x_m = 0.0;
   double board_offset_y_m = 0.0;
   double board_offset_yaw_deg = 0.0;
-  static constexpr double kMaxBoardOffsetM = 0.1;       ///< bound of |x|, |y| [m]
-  static constexpr double kMaxBoardOffsetYawDeg = 15.0; ///< bound of |yaw| [deg]
+  /// Bounds of |x|, |y| [m] and |yaw| [deg]: what the tests exercise (hand-eye calibration at
+  /// the corner 0.05, 0.05, 5 deg). The hand-eye calibration plans against the NOMINAL board,
+  /// so its poses must clear the pieces wherever the board may be within these bounds
+  /// (docs/play.md, session 5 follow-up).
+  static constexpr double kMaxBoardOffsetM = 0.05;
+  static constexpr double kMaxBoardOffsetYawDeg = 5.0;
   /// Sets the board offset from "DX,DY,YAW_DEG" [m, m, deg] (the --sim-board-offset option).
   /// @throws std::invalid_argument naming the option, the text and the rule broken.
   void set_board_offset(const std::string& text);
+  /// The offset as a game's set-up stores it: [x_m, y_m, yaw_deg].
+  std::vector<double> board_offset() const;
+  /// On `play --resume`: the offset stored in the game's set-up (`stored`, as board_offset();
+  /// empty for a record without one: no offset). A zero offset here (none given) takes the
+  /// stored one, so the simulated world is rebuilt where the game was played.
+  /// @throws std::invalid_argument when a non-zero offset here differs from the stored one,
+  /// or the stored one is malformed or out of bounds (both named).
+  void resume_board_offset(const std::vector<double>& stored);
 };
 
 struct AppConfig {

@@ -119,6 +119,18 @@ class Session {
         throw Abort{kPlayFailed, "the game in " + dir.string() + " is already over (" +
                                      record_->result() + ")"};
       }
+      // The board of a resumed game lies where it lay (the simulated world is rebuilt there).
+      const nlohmann::json& settings = record_->setup().settings;
+      std::vector<double> offset;
+      try {
+        if (settings.contains("sim_board_offset")) {
+          offset = settings.at("sim_board_offset").get<std::vector<double>>();
+        }
+        cfg_.sim.resume_board_offset(offset);
+        cfg_.validate();
+      } catch (const std::exception& e) {
+        throw Abort{kPlayBadInput, "cannot resume: " + std::string(e.what())};
+      }
       restore_game();
     } else {
       Position start = Position::start();
@@ -135,7 +147,8 @@ class Session {
                         {"elo", cfg_.engine.elo},
                         {"simulated_arm", sim_},
                         {"simulated_camera", sim_camera},
-                        {"seed", cfg_.sim.seed}};
+                        {"seed", cfg_.sim.seed},
+                        {"sim_board_offset", cfg_.sim.board_offset()}};
       auto r = GameRecord::create(dir, setup);
       if (!r) throw Abort{kPlayBadInput, r.error().message};
       record_ = std::move(*r);
