@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -31,12 +32,21 @@ using squares_detail::mode_colour;
 // docs/vision_perception.md, session 5).
 constexpr double kBaseBoardMargin = 2.0;
 
+// lying_scores: a piece is taken to stand off its centre only where its two rings fit this
+// well (board fraction of the base ring plus own-colour fraction of the outer ring): every
+// upright piece 6-10 mm off scored 0, lying pieces up to 0.35, the ambiguous ones 0 to 0.04.
+constexpr double kStandingCost = 0.06;
+
 }  // namespace
 
 void LyingOptions::validate() const {
   if (!(placement_tolerance_m >= 0 && placement_tolerance_m < 0.02)) {
     throw std::invalid_argument("lying.placement_tolerance_m = " +
                                 std::to_string(placement_tolerance_m) + ": must be in [0, 0.02)");
+  }
+  if (!(placement_search_m >= 0 && placement_search_m <= 0.02)) {
+    throw std::invalid_argument("lying.placement_search_m = " +
+                                std::to_string(placement_search_m) + ": must be in [0, 0.02]");
   }
   if (!(min_hit_fraction > 0 && min_hit_fraction <= 1)) {
     throw std::invalid_argument("lying.min_hit_fraction = " + std::to_string(min_hit_fraction) +
@@ -67,7 +77,9 @@ struct Silhouette {
 // piece two cylinders bounding its solid, base and body (see lying_scores).
 std::vector<Silhouette> standing_silhouettes(const SquarePieces& pieces, const CameraModel& camera,
                                              const Eigen::Isometry3d& X_CB,
-                                             const board::BoardGeometry& g, double tolerance_m) {
+                                             const board::BoardGeometry& g,
+                                             const std::array<Eigen::Vector2d, 64>& offsets,
+                                             double tolerance_m) {
   std::vector<Silhouette> out;
   for (int i = 0; i < 64; ++i) {
     const auto& piece = pieces[static_cast<size_t>(i)];
@@ -77,14 +89,16 @@ std::vector<Silhouette> standing_silhouettes(const SquarePieces& pieces, const C
     // Body radius bound above the base: 0.85 R covers every Staunton profile's neck, crown and
     // top; a knight's head and snout reach 1.2 R.
     const double body = piece->type == board::PieceType::kKnight ? 1.2 : 0.85;
-    const auto c = g.p_BS(Square(i));
+    const auto nominal = g.p_BS(Square(i));
+    const Eigen::Vector2d c =
+        Eigen::Vector2d(nominal.x, nominal.y) + offsets[static_cast<size_t>(i)];
     const std::array<std::array<double, 3>, 2> cylinders = {
         {{R + tolerance_m, 0.0, 0.16 * H}, {body * R + tolerance_m, 0.16 * H, H + 0.001}}};
     for (const auto& [r, z0, z1] : cylinders) {
       std::vector<cv::Point3d> ring;
       for (int k = 0; k < 24; ++k) {
         const double a = 2 * M_PI * k / 24;
-        for (double z : {z0, z1}) ring.emplace_back(c.x + r * std::cos(a), c.y + r * std::sin(a), z);
+        for (double z : {z0, z1}) ring.emplace_back(c.x() + r * std::cos(a), c.y() + r * std::sin(a), z);
       }
       const auto px = project_B(ring, X_CB, camera);
       std::vector<cv::Point2f> pf(px.begin(), px.end()), hull;
@@ -177,9 +191,109 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
   for (int i = 0, n = 0; i < 64; ++i) {
     if (pieces[static_cast<size_t>(i)]) silhouette_index[static_cast<size_t>(i)] = n++;
   }
+  // The base ring of square i's piece standing at offset o from the square centre: its points
+  // visible past every other piece's silhouette, and those showing the board.
   constexpr int kBaseRingPoints = 24;
+  const auto base_ring = [&](int i, const Eigen::Vector2d& o,
+                             const std::vector<Silhouette>& silhouettes) {
+    const auto& piece = pieces[static_cast<size_t>(i)];
+    const auto c = geometry.p_BS(Square(i));
+    const double R = 0.5 * geometry.piece(piece->type).base_diameter_m;
+    const double rho = std::max(0.3 * R, R - options.placement_tolerance_m - 0.001);
+    std::vector<cv::Point3d> ring;
+    for (int k = 0; k < kBaseRingPoints; ++k) {
+      const double a = 2 * M_PI * k / kBaseRingPoints;
+      ring.emplace_back(c.x + o.x() + rho * std::cos(a), c.y + o.y() + rho * std::sin(a), 0.001);
+    }
+    const auto own = silhouettes.begin() + 2 * static_cast<long>(silhouette_index[static_cast<size_t>(i)]);
+    std::pair<int, int> visible_board{0, 0};
+    for (const auto& p : project_B(ring, X_CB, camera)) {
+      if (!inside(image, p)) continue;
+      bool hidden = false;
+      for (auto it = silhouettes.begin(); it != silhouettes.end() && !hidden; ++it) {
+        if (it == own || it == own + 1) continue;
+        hidden = it->box.contains(cv::Point(cvFloor(p.x), cvFloor(p.y))) &&
+                 cv::pointPolygonTest(it->hull, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), false) >= 0;
+      }
+      if (hidden) continue;
+      ++visible_board.first;
+      visible_board.second += board_colour(bilinear(image, p.x, p.y) / gain.at(p.x, p.y), piece->color, is_light(i)) ? 1 : 0;
+    }
+    return visible_board;
+  };
+  // The outer ring of square i's piece standing at offset o: ground points just outside its
+  // grown base, visible past every silhouette (its own moved to o); the number of them, and of
+  // those showing the piece's colour.
+  const auto outer_ring = [&](int i, const Eigen::Vector2d& o,
+                              const std::vector<Silhouette>& others) {
+    const auto& piece = pieces[static_cast<size_t>(i)];
+    const auto c = geometry.p_BS(Square(i));
+    SquarePieces alone{};
+    alone[static_cast<size_t>(i)] = piece;
+    std::array<Eigen::Vector2d, 64> at;
+    at.fill(Eigen::Vector2d::Zero());
+    at[static_cast<size_t>(i)] = o;
+    const auto own =
+        standing_silhouettes(alone, camera, X_CB, geometry, at, options.placement_tolerance_m);
+    const double R = 0.5 * geometry.piece(piece->type).base_diameter_m;
+    const double rho = R + options.placement_tolerance_m + 0.003;
+    std::vector<cv::Point3d> ring;
+    for (int k = 0; k < kBaseRingPoints; ++k) {
+      const double a = 2 * M_PI * k / kBaseRingPoints;
+      ring.emplace_back(c.x + o.x() + rho * std::cos(a), c.y + o.y() + rho * std::sin(a), 0.001);
+    }
+    const auto skip = others.begin() + 2 * static_cast<long>(silhouette_index[static_cast<size_t>(i)]);
+    std::pair<int, int> visible_piece{0, 0};
+    for (size_t q = 0; q < ring.size(); ++q) {
+      if (!geometry.square_at(ring[q].x, ring[q].y)) continue;
+      const cv::Point2d p = project_B({ring[q]}, X_CB, camera).front();
+      if (!inside(image, p) || in_silhouette(own, p)) continue;
+      bool hidden = false;
+      for (auto it = others.begin(); it != others.end() && !hidden; ++it) {
+        if (it == skip || it == skip + 1) continue;
+        hidden = it->box.contains(cv::Point(cvFloor(p.x), cvFloor(p.y))) &&
+                 cv::pointPolygonTest(it->hull, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), false) >= 0;
+      }
+      if (hidden) continue;
+      ++visible_piece.first;
+      visible_piece.second += shows(bilinear(image, p.x, p.y) / gain.at(p.x, p.y), piece->color) ? 1 : 0;
+    }
+    return visible_piece;
+  };
+  // Where each piece stands: the offset within options.placement_search_m that best explains
+  // the image as a standing piece -- least board on its base ring plus least of its colour
+  // just outside it (the mean of all offsets that tie); the silhouettes move there.
+  std::array<Eigen::Vector2d, 64> offsets;
+  offsets.fill(Eigen::Vector2d::Zero());
+  const auto nominal =
+      standing_silhouettes(pieces, camera, X_CB, geometry, offsets, options.placement_tolerance_m);
+  const double step = 0.002, reach = options.placement_search_m;
+  const int steps = static_cast<int>(std::floor(reach / step + 1e-9));
+  for (int i = 0; i < 64 && steps > 0; ++i) {
+    if (!pieces[static_cast<size_t>(i)]) continue;
+    double best_cost = 3.0;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int ties = 0;
+    for (int ix = -steps; ix <= steps; ++ix) {
+      for (int iy = -steps; iy <= steps; ++iy) {
+        const Eigen::Vector2d o(step * ix, step * iy);
+        if (o.norm() > reach + 1e-9) continue;
+        const auto [visible, board_points] = base_ring(i, o, nominal);
+        if (visible < options.min_base_points) continue;
+        const auto [outside, own_colour] = outer_ring(i, o, nominal);
+        const double cost = static_cast<double>(board_points) / visible +
+                            (outside > 0 ? static_cast<double>(own_colour) / outside : 0.0);
+        if (cost < best_cost - 1e-12) {
+          best_cost = cost, sum = o, ties = 1;
+        } else if (cost <= best_cost + 1e-12) {
+          sum += o, ++ties;
+        }
+      }
+    }
+    if (ties > 0 && best_cost <= kStandingCost) offsets[static_cast<size_t>(i)] = sum / ties;
+  }
   const auto silhouettes =
-      standing_silhouettes(pieces, camera, X_CB, geometry, options.placement_tolerance_m);
+      standing_silhouettes(pieces, camera, X_CB, geometry, offsets, options.placement_tolerance_m);
   constexpr int kYaws = 24;
   for (int i = 0; i < 64; ++i) {
     const auto& piece = pieces[static_cast<size_t>(i)];
@@ -209,30 +323,12 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
         best = s;
       }
     }
-    // The base ring: ground points inside the base of a piece standing anywhere within the
-    // placement tolerance; every one of them is under the solid, so none can show the board,
-    // unless the piece lies (the ring points beside its body show the board).
-    const auto c = geometry.p_BS(Square(i));
-    const double R = 0.5 * geometry.piece(piece->type).base_diameter_m;
-    const double rho = std::max(0.3 * R, R - options.placement_tolerance_m - 0.001);
-    std::vector<cv::Point3d> ring;
-    for (int k = 0; k < kBaseRingPoints; ++k) {
-      const double a = 2 * M_PI * k / kBaseRingPoints;
-      ring.emplace_back(c.x + rho * std::cos(a), c.y + rho * std::sin(a), 0.001);
-    }
-    const auto own_begin = silhouettes.begin() + 2 * static_cast<long>(silhouette_index[static_cast<size_t>(i)]);
-    for (const auto& p : project_B(ring, X_CB, camera)) {
-      if (!inside(image, p)) continue;
-      bool hidden = false;
-      for (auto it = silhouettes.begin(); it != silhouettes.end() && !hidden; ++it) {
-        if (it == own_begin || it == own_begin + 1) continue;
-        hidden = it->box.contains(cv::Point(cvFloor(p.x), cvFloor(p.y))) &&
-                 cv::pointPolygonTest(it->hull, cv::Point2f(static_cast<float>(p.x), static_cast<float>(p.y)), false) >= 0;
-      }
-      if (hidden) continue;
-      ++best.base_points;
-      best.base_board += board_colour(bilinear(image, p.x, p.y) / gain.at(p.x, p.y), piece->color, is_light(i)) ? 1 : 0;
-    }
+    // The base ring around where the piece stands: every point of it is under a standing
+    // piece's solid, so none can show the board, unless the piece lies (the ring points beside
+    // its body show the board).
+    const auto [visible, board_points] = base_ring(i, offsets[static_cast<size_t>(i)], silhouettes);
+    best.base_points = visible;
+    best.base_board = board_points;
     out.push_back(best);
   }
   return out;

@@ -120,6 +120,10 @@ struct LyingOptions {
   /// How far a standing piece may stand off its square centre [m]: its predicted silhouette
   /// grows by this much.
   double placement_tolerance_m = 0.003;
+  /// How far off its square centre a standing piece is looked for [m] (occupancy accepts a
+  /// quarter square): the standing silhouettes and the base ring move to the offset whose base
+  /// ring shows the least board.
+  double placement_search_m = 0.010;
   /// Fraction of the tested body points of the best lying hypothesis that must show the
   /// piece's colour for the piece to be reported lying.
   double min_hit_fraction = 0.8;
