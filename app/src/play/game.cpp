@@ -883,12 +883,10 @@ class Session {
     (void)game_.play(r.move);
 
     // Look: the board must show the new position.
-    if (fault_at("knock", ply) && world_) {
-      world_->knock_over(r.move.to);
+    if (fault_at("knock", ply) && world_ && world_->knock_over(r.move.to)) {
       diagnostics_["fault"] = "knock";
     }
-    if (fault_at("tip", ply) && world_) {
-      world_->knock_over(r.move.to, /*in_place=*/true);
+    if (fault_at("tip", ply) && world_ && world_->knock_over(r.move.to, /*in_place=*/true)) {
       diagnostics_["fault"] = "tip";
     }
     t0 = Clock::now();
