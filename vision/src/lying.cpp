@@ -162,8 +162,7 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
     const auto k = static_cast<size_t>(i);
     if (ref.known_empty[k]) (is_light(i) ? light : dark).push_back(ref.empty_colour[k]);
   }
-  std::vector<LyingScore> out;
-  if (light.empty() || dark.empty()) return out;
+  if (light.empty() || dark.empty()) return {};
   const cv::Vec3d light_mode = mode_colour(light, 25.0), dark_mode = mode_colour(dark, 25.0);
   const double light_sum = light_mode[0] + light_mode[1] + light_mode[2];
   const double dark_sum = dark_mode[0] + dark_mode[1] + dark_mode[2];
@@ -260,17 +259,16 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
     }
     return visible_piece;
   };
-  // Where each piece stands: the offset within options.placement_search_m that best explains
-  // the image as a standing piece -- least board on its base ring plus least of its colour
-  // just outside it (the mean of all offsets that tie); the silhouettes move there.
+  // Where piece i stands: the offset within options.placement_search_m that best explains the
+  // image as a standing piece -- least board on its base ring plus least of its colour just
+  // outside it (the mean of all offsets that tie); zero when none fits.
   std::array<Eigen::Vector2d, 64> offsets;
   offsets.fill(Eigen::Vector2d::Zero());
   const auto nominal =
       standing_silhouettes(pieces, camera, X_CB, geometry, offsets, options.placement_tolerance_m);
-  const double step = 0.002, reach = options.placement_search_m;
-  const int steps = static_cast<int>(std::floor(reach / step + 1e-9));
-  for (int i = 0; i < 64 && steps > 0; ++i) {
-    if (!pieces[static_cast<size_t>(i)]) continue;
+  const auto standing_offset = [&](int i) {
+    const double step = 0.002, reach = options.placement_search_m;
+    const int steps = static_cast<int>(std::floor(reach / step + 1e-9));
     double best_cost = 3.0;
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     int ties = 0;
@@ -290,10 +288,11 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
         }
       }
     }
-    if (ties > 0 && best_cost <= kStandingCost) offsets[static_cast<size_t>(i)] = sum / ties;
-  }
-  const auto silhouettes =
-      standing_silhouettes(pieces, camera, X_CB, geometry, offsets, options.placement_tolerance_m);
+    return ties > 0 && best_cost <= kStandingCost ? Eigen::Vector2d(sum / ties)
+                                                  : Eigen::Vector2d::Zero();
+  };
+  const auto score_all = [&](const std::vector<Silhouette>& silhouettes) {
+  std::vector<LyingScore> out;
   constexpr int kYaws = 24;
   for (int i = 0; i < 64; ++i) {
     const auto& piece = pieces[static_cast<size_t>(i)];
@@ -330,6 +329,27 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
     best.base_points = visible;
     best.base_board = board_points;
     out.push_back(best);
+  }
+  return out;
+  };
+  // Pieces standing where `pieces` says score as standing; only a square that scores lying is
+  // searched for an off-centre standing piece (the search costs ~30x the scoring), and then
+  // every square is scored again with that piece's silhouettes moved.
+  std::vector<LyingScore> out = score_all(nominal);
+  std::array<bool, 64> searched{};
+  for (bool moved = true; moved;) {
+    moved = false;
+    for (const LyingScore& sc : out) {
+      const auto k = static_cast<size_t>(sc.square.index());
+      if (searched[k] || !sc.lying(options)) continue;
+      searched[k] = true;
+      offsets[k] = standing_offset(sc.square.index());
+      moved = moved || offsets[k] != Eigen::Vector2d::Zero();
+    }
+    if (moved) {
+      out = score_all(standing_silhouettes(pieces, camera, X_CB, geometry, offsets,
+                                           options.placement_tolerance_m));
+    }
   }
   return out;
 }
