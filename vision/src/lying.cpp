@@ -243,9 +243,9 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
     }
     const auto skip = others.begin() + 2 * static_cast<long>(silhouette_index[static_cast<size_t>(i)]);
     std::pair<int, int> visible_piece{0, 0};
-    for (size_t q = 0; q < ring.size(); ++q) {
-      if (!geometry.square_at(ring[q].x, ring[q].y)) continue;
-      const cv::Point2d p = project_B({ring[q]}, X_CB, camera).front();
+    for (const cv::Point3d& point : ring) {
+      if (!geometry.square_at(point.x, point.y)) continue;
+      const cv::Point2d p = project_B({point}, X_CB, camera).front();
       if (!inside(image, p) || in_silhouette(own, p)) continue;
       bool hidden = false;
       for (auto it = others.begin(); it != others.end() && !hidden; ++it) {
