@@ -256,10 +256,13 @@ TEST_CASE("Play: a piece tipped over on its own square is reported lying and fix
   // The arm's piece lies with its middle on its target square: every square reads as expected,
   // only the lying cue tells.
   CHECK(r.output.find("does not show the position after") != std::string::npos);
-  CHECK(r.output.find("(piece lying on ") != std::string::npos);
-  CHECK(slurp(d / "game" / "journal.jsonl").find("\"board_fixes\":[\"piece lying on ") !=
+  const auto moves = journal_moves(d / "game");
+  REQUIRE(moves.size() == 3);
+  // The square reported is the arm's target square of ply 2.
+  const std::string target = moves[1].substr(2, 2);
+  CHECK(r.output.find("(piece lying on " + target + ")") != std::string::npos);
+  CHECK(slurp(d / "game" / "journal.jsonl").find("\"board_fixes\":[\"piece lying on " + target) !=
         std::string::npos);
-  CHECK(journal_moves(d / "game").size() == 3);
   check_record(d / "game");
 }
 
