@@ -22,7 +22,7 @@ using chessarm::test::run;
 namespace vision = chessarm::vision;
 
 std::filesystem::path scratch(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("chessarm_charuco_cli_" + name);
+  auto p = std::filesystem::temp_directory_path() / ("chessarm_charuco_cli_" + name);
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

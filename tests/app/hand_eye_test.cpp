@@ -139,7 +139,8 @@ TEST_CASE("HandEye: with 0.2 px corner noise the refinement beats every closed-f
     auto r = chessarm::app::refine_hand_eye(d.corners, camera_K(), kTag, sol->front().X_RC,
                                             sol->front().X_ET);
     REQUIRE(r);
-    const auto [dt, dr] = pose_difference(r->X_RC, t.X_RC);
+    const auto [dt_b, dr_b] = pose_difference(r->X_RC, t.X_RC);
+    const double dt = dt_b, dr = dr_b;  // INFO's lambda cannot capture a binding in clang 14
     INFO("closed form best " << best_closed_t * 1e3 << " mm " << best_closed_r / kDeg
                              << " deg; refined " << dt * 1e3 << " mm " << dr / kDeg << " deg");
     CHECK(dt < best_closed_t);

@@ -20,7 +20,7 @@ using chessarm::test::Run;
 using chessarm::test::run;
 
 std::filesystem::path scratch(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("chessarm_render_cli_" + name);
+  auto p = std::filesystem::temp_directory_path() / ("chessarm_render_cli_" + name);
   std::filesystem::remove_all(p);
   return p;
 }

@@ -33,7 +33,7 @@ fs::path hand_eye_file() {
   ::stat(CHESSARM_EXE, &st);
   const fs::path dir = fs::temp_directory_path() /
                        ("chessarm_it_handeye_" + std::to_string(static_cast<long long>(st.st_mtime)));
-  const fs::path file = dir / "hand_eye.yaml";
+  fs::path file = dir / "hand_eye.yaml";
   if (fs::exists(file)) return file;
   fs::create_directories(dir);
   const fs::path tmp = dir / ("hand_eye." + std::to_string(::getpid()) + ".yaml");
@@ -79,7 +79,7 @@ Played play(const std::string& name, const Game& g, std::vector<std::string> ext
                                    "--speed", "3", "--max-plies",
                                    std::to_string(g.plies.size())};
   if (!g.fen.empty()) {
-    args.push_back("--fen");
+    args.emplace_back("--fen");
     args.push_back(g.fen);
   }
   args.insert(args.end(), extra.begin(), extra.end());

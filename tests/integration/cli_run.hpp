@@ -70,7 +70,8 @@ inline std::vector<nlohmann::json> journal(const fs::path& game) {
 /// single path).
 inline fs::path scripted_engine(const fs::path& dir, const std::string& peer_exe,
                                 const std::vector<std::string>& all_plies) {
-  const fs::path moves = dir / "engine_moves.txt", sh = dir / "scripted_engine.sh";
+  const fs::path moves = dir / "engine_moves.txt";
+  fs::path sh = dir / "scripted_engine.sh";
   {
     std::ofstream m(moves);
     for (const auto& p : all_plies) m << p << "\n";

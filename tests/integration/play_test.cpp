@@ -7,7 +7,7 @@
 // engine, record, result). The fault and kill -9 games are short already and do not change.
 // CHESSARM_TEST_SEED=N: another seed for the kill -9 moment (default 20261213).
 #include <doctest/doctest.h>
-#include <signal.h>
+#include <csignal>
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -41,8 +41,8 @@ std::vector<Eigen::Vector2d> corner_errors_px(const cv::Mat& img, const CameraMo
         const Eigen::Vector3d q = X_CB * Eigen::Vector3d(c_B[k].x, c_B[k].y, c_B[k].z);
         const Eigen::Vector2d truth(cam.fx * q.x() / q.z() + cam.cx,
                                     cam.fy * q.y() / q.z() + cam.cy);
-        out.push_back(Eigen::Vector2d(t.corners_undistorted_px[k].x,
-                                      t.corners_undistorted_px[k].y) - truth);
+        out.emplace_back(Eigen::Vector2d(t.corners_undistorted_px[k].x,
+                                         t.corners_undistorted_px[k].y) - truth);
       }
     }
   }
@@ -141,7 +141,7 @@ TEST_CASE("Render: a quarter-pixel camera shift moves each tag's image by a quar
     const Eigen::Vector3d p_BM(t.p_BM.x, t.p_BM.y, t.p_BM.z);
     const Eigen::Vector2d truth = *cam.project(X1, p_BM) - *cam.project(X0, p_BM);
     CHECK(std::abs(truth.x()) == doctest::Approx(0.25).epsilon(0.05));
-    error_px.push_back(tag_centroid(img1, cam, X1, t) - tag_centroid(img0, cam, X0, t) - truth);
+    error_px.emplace_back(tag_centroid(img1, cam, X1, t) - tag_centroid(img0, cam, X0, t) - truth);
   }
   CHECK(rms(error_px) < 0.03);
 }

@@ -49,6 +49,7 @@ TEST_CASE("CameraModel: projection with 5 and 8 distortion coefficients equals c
     cam.distortion = dist;
     cam.validate();
     std::vector<cv::Point3d> pts;
+    pts.reserve(200);
     for (int i = 0; i < 200; ++i) pts.emplace_back(xy(rng), xy(rng), z(rng));
     std::vector<cv::Point2d> ref;
     cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cam.K(), cam.dist_coeffs(), ref);

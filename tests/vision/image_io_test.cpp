@@ -18,7 +18,7 @@ namespace {
 std::string encode(const cv::Mat& img, const char* ext) {
   std::vector<unsigned char> buf;
   REQUIRE(cv::imencode(ext, img, buf));
-  return std::string(buf.begin(), buf.end());
+  return {buf.begin(), buf.end()};
 }
 
 cv::Mat test_image() {

@@ -180,7 +180,7 @@ TEST_CASE("BoardPose: rectified board shows a1 dark and h1 light at the diagram 
   auto grey_at = [&](board::Square s) {
     const auto c = g.p_BS(s);
     const int u = cvRound(c.x * px_per_m), v = cvRound((g.outer_size_m() - c.y) * px_per_m);
-    const auto p = top.at<cv::Vec3b>(v, u);
+    const auto& p = top.at<cv::Vec3b>(v, u);
     return (p[0] + p[1] + p[2]) / 3.0;
   };
   // a2/b2 (no pieces): a2 light, b2 dark; c3 dark, d3 light.

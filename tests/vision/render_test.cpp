@@ -121,7 +121,8 @@ TEST_CASE("Render: every tag of an empty board decodes where the camera model pr
   const CameraModel cam = sim_camera();
   const Eigen::Isometry3d X_CB = vision::default_camera_pose(scene.geometry);
   // Without supersampling the edges alias, so corners carry up to ~half a pixel of error.
-  for (const auto& [supersample, tolerance_px] : {std::pair{1, 0.75}, std::pair{2, 0.4}}) {
+  for (const auto& [supersample_b, tolerance_px] : {std::pair{1, 0.75}, std::pair{2, 0.4}}) {
+    const int supersample = supersample_b;  // CHECK_MESSAGE cannot capture a binding in clang 14
     RenderOptions o;
     o.supersample = supersample;
     const cv::Mat img = vision::render(scene, cam, X_CB, o);

@@ -18,7 +18,7 @@ namespace {
 const fs::path kReplays = fs::path(CHESSARM_SOURCE_DIR) / "assets" / "replays";
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(CHESSARM_BINARY_DIR) / "test_tmp" / name;
+  fs::path d = fs::path(CHESSARM_BINARY_DIR) / "test_tmp" / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
