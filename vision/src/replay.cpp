@@ -69,6 +69,12 @@ Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
                              std::pair{"expected_uci", &m.expected_uci}}) {
     auto v = doc->list(key);
     if (!v) return bad(v.error());
+    for (const std::string& item : *v) {
+      // OpenCV's writer cannot escape a double quote: such an entry would not load back the same.
+      if (item.find('"') != std::string::npos) {
+        return bad(std::string(key) + " entry '" + item + "': must not contain a double quote");
+      }
+    }
     *target = std::move(*v);
   }
   if (m.frames.empty()) {
