@@ -292,6 +292,16 @@ struct Physics::Impl {
       fingers[k]->setFriction(materials(cfg).finger_friction);
       fingers[k]->setRestitution(materials(cfg).restitution_each);
       fingers[k]->setActivationState(DISABLE_DEACTIVATION);
+      // Static friction at the pads: Bullet's friction rows are velocity constraints, so the
+      // residual the iterative solver leaves on them each step (the squeeze's large normal
+      // impulses couple into a held piece's slide along x_G and its turn about y_G and z_G)
+      // integrates into a steady creep of the piece in the jaws (0.1-1 mm/s). A friction
+      // anchor keeps a contact's point pair while its friction stays inside the Coulomb cone
+      // and pulls the bodies back to it (m_frictionERP): the contact sticks as a real pad
+      // does, and slides once the friction needed exceeds mu times the squeeze
+      // (docs/sim_physics.md "Grip").
+      fingers[k]->setCollisionFlags(fingers[k]->getCollisionFlags() |
+                                    btCollisionObject::CF_HAS_FRICTION_ANCHOR);
       world.addRigidBody(fingers[k].get(), kGroupFinger, kGroupGround | kGroupPiece);
       // Frame in the finger: the same orientation as the palm's slider frame.
       btTransform in_finger;
