@@ -299,7 +299,7 @@ struct Physics::Impl {
       // anchor keeps a contact's point pair while its friction stays inside the Coulomb cone
       // and pulls the bodies back to it (m_frictionERP): the contact sticks as a real pad
       // does, and slides once the friction needed exceeds mu times the squeeze
-      // (docs/sim_physics.md "Grip").
+      // (docs/sim_physics.md "What is simulated", Grip).
       fingers[k]->setCollisionFlags(fingers[k]->getCollisionFlags() |
                                     btCollisionObject::CF_HAS_FRICTION_ANCHOR);
       world.addRigidBody(fingers[k].get(), kGroupFinger, kGroupGround | kGroupPiece);
