@@ -61,4 +61,5 @@ chessarm_add_bench(sim_physics SOURCES sim_physics.cpp DEPS chessarm::sim chessa
 chessarm_add_bench(web_view SOURCES web_view.cpp web_view_game.cpp DEPS chessarm_app)
 # web_view_game.cpp runs the real binary (only with CHESSARM_BENCH_GAME=1).
 target_compile_definitions(bench_web_view PRIVATE CHESSARM_EXE="$<TARGET_FILE:chessarm>")
+target_include_directories(bench_web_view PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(bench_web_view chessarm)

@@ -82,20 +82,7 @@ void id_recursive(benchmark::State& st, const Arm& a) {
 }
 
 void id_kdl(benchmark::State& st, const Arm& a) {
-  KDL::ChainIdSolver_RNE solver(a.chain, KDL::Vector(0, 0, -kStandardGravity));
-  const auto n = static_cast<unsigned>(a.dof);
-  KDL::JntArray q(n), qd(n), qdd(n), tau(n);
-  KDL::Wrenches f(a.chain.getNrOfSegments(), KDL::Wrench::Zero());
-  std::size_t k = 0;
-  for (auto _ : st) {
-    const std::size_t o = bench::next_state(k, a.dof);
-    bench::copy_to_kdl(&a.q[o], q);
-    bench::copy_to_kdl(&a.qd[o], qd);
-    bench::copy_to_kdl(&a.qdd[o], qdd);
-    solver.CartToJnt(q, qd, qdd, f, tau);
-    benchmark::DoNotOptimize(tau.data.data());
-    benchmark::ClobberMemory();
-  }
+  bench::time_kdl_rne<KDL::ChainIdSolver_RNE>(st, a);
 }
 
 void mass_generated(benchmark::State& st, const Arm& a) {

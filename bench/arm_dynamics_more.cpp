@@ -161,20 +161,7 @@ void fwd_recursive(benchmark::State& st, const Arm& a) {
 }
 
 void fwd_kdl(benchmark::State& st, const Arm& a) {
-  KDL::ChainFdSolver_RNE solver(a.chain, KDL::Vector(0, 0, -kStandardGravity));
-  const auto n = static_cast<unsigned>(a.dof);
-  KDL::JntArray q(n), qd(n), tau(n), qdd(n);
-  KDL::Wrenches f(a.chain.getNrOfSegments(), KDL::Wrench::Zero());
-  std::size_t k = 0;
-  for (auto _ : st) {
-    const std::size_t o = bench::next_state(k, a.dof);
-    bench::copy_to_kdl(&a.q[o], q);
-    bench::copy_to_kdl(&a.qd[o], qd);
-    bench::copy_to_kdl(&a.qdd[o], tau);
-    solver.CartToJnt(q, qd, tau, f, qdd);
-    benchmark::DoNotOptimize(qdd.data.data());
-    benchmark::ClobberMemory();
-  }
+  bench::time_kdl_rne<KDL::ChainFdSolver_RNE>(st, a);
 }
 
 void jac_generated(benchmark::State& st, const Arm& a) {

@@ -1,15 +1,21 @@
 #pragma once
 // What the dynamics benchmarks of several arms share (arm_dynamics_arms.cpp,
 // arm_dynamics_more.cpp): the seeded pool of random states each arm is measured on, the arm's
-// model from its URDF in assets/robots/, and a state copied into KDL's joint arrays.
+// model from its URDF in assets/robots/, a state copied into KDL's joint arrays, and KDL's
+// recursive Newton-Euler solvers timed on the pool.
+
+#include <benchmark/benchmark.h>
 
 #include <cstddef>
+#include <kdl/chain.hpp>
+#include <kdl/frames.hpp>
 #include <kdl/jntarray.hpp>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "chessarm/arm/dynamics.hpp"
 #include "chessarm/arm/robot_model.hpp"
 
 namespace chessarm::bench {
@@ -57,6 +63,27 @@ inline arm::RobotModel urdf_model(const std::string& name) {
 /// x[0 .. out.rows()) into out.
 inline void copy_to_kdl(const double* x, KDL::JntArray& out) {
   for (unsigned i = 0; i < out.rows(); ++i) out(i) = x[i];
+}
+
+/// KDL's recursive Newton-Euler `Solver` on the arm's pool: ChainIdSolver_RNE takes (q, qd, qdd)
+/// to tau, ChainFdSolver_RNE (q, qd, tau) to qdd, the pool's qdd array standing in for tau.
+/// `Arm`: the benchmark's arm (chain, dof, q, qd, qdd).
+template <class Solver, class Arm>
+void time_kdl_rne(benchmark::State& st, const Arm& a) {
+  Solver solver(a.chain, KDL::Vector(0, 0, -arm::kStandardGravity));
+  const auto n = static_cast<unsigned>(a.dof);
+  KDL::JntArray q(n), qd(n), in(n), out(n);
+  KDL::Wrenches f(a.chain.getNrOfSegments(), KDL::Wrench::Zero());
+  std::size_t k = 0;
+  for (auto _ : st) {
+    const std::size_t o = next_state(k, a.dof);
+    copy_to_kdl(&a.q[o], q);
+    copy_to_kdl(&a.qd[o], qd);
+    copy_to_kdl(&a.qdd[o], in);
+    solver.CartToJnt(q, qd, in, f, out);
+    benchmark::DoNotOptimize(out.data.data());
+    benchmark::ClobberMemory();
+  }
 }
 
 }  // namespace chessarm::bench

@@ -7,9 +7,7 @@
 //   CHESSARM_BENCH_GAME=1 build/bin/bench_web_view --benchmark_filter=Game
 //     --benchmark_repetitions=3 --benchmark_enable_random_interleaving=true
 #include <benchmark/benchmark.h>
-#include <fcntl.h>
 #include <httplib.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -24,37 +22,18 @@
 #include <thread>
 #include <vector>
 
+#include "chessarm/test/files.hpp"
+#include "chessarm/test/process.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using chessarm::test::slurp;
+using chessarm::test::wait_exit;
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& out) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    std::vector<char*> argv;
-    argv.reserve(args.size() + 1);
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return chessarm::test::spawn(CHESSARM_EXE, args, out);
 }
 
 /// A folder with one hand-eye calibration for all games (made once, ~20-30 s).
@@ -62,7 +41,7 @@ const fs::path& bench_dir() {
   static const fs::path dir = [] {
     fs::path d = fs::temp_directory_path() / ("chessarm_bench_web_" + std::to_string(::getpid()));
     fs::create_directories(d);
-    const pid_t pid = spawn({CHESSARM_EXE, "calibrate", "hand-eye", "--out",
+    const pid_t pid = spawn({"calibrate", "hand-eye", "--out",
                              (d / "hand_eye.yaml").string(), "--speed", "3"},
                             d / "calibrate.out");
     if (wait_exit(pid) != 0) throw std::runtime_error("hand-eye calibration failed: " + slurp(d / "calibrate.out"));
@@ -98,7 +77,7 @@ void BM_GameWallTime(benchmark::State& state) {
   for (auto _ : state) {
     const fs::path game = dir / ("game_" + std::to_string(::getpid()) + (web ? "_web" : "_plain"));
     fs::remove_all(game);
-    std::vector<std::string> args = {CHESSARM_EXE, "play", "--game-dir", game.string(),
+    std::vector<std::string> args = {"play", "--game-dir", game.string(),
                                      "--nodes", "20000", "--speed", "3", "--quiet", "--fen",
                                      "8/8/8/8/8/4k3/6P1/q6K w - - 0 1"};
     if (web) args.insert(args.end(), {"--web", "0"});

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "chessarm/arm/kinematics.hpp"
+#include "world_detail.hpp"
 #include "physics.hpp"
 
 namespace chessarm::sim {
@@ -16,11 +17,7 @@ using board::Piece;
 using board::PieceType;
 using board::Square;
 
-std::string fmt_xy(const Eigen::Vector3d& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
-  return buf;
-}
+using detail::fmt_xy;
 
 Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix(); }
 
@@ -428,11 +425,7 @@ bool PhysicalWorld::remove_near(double x_B, double y_B, double radius_m) {
 }
 
 vision::Occluder PhysicalWorld::hand_over(Square square) const {
-  const board::Point3 c = geometry_.p_BS(square);
-  vision::Occluder o;
-  o.p_B_palm = Eigen::Vector3d(c.x, c.y - 0.02, 0.09);
-  o.yaw_rad = 0.0;
-  return o;
+  return detail::hand_over(geometry_, square);
 }
 
 std::optional<vision::PhysicalPiece> PhysicalWorld::held() const {
@@ -463,14 +456,7 @@ std::array<std::optional<Piece>, 64> PhysicalWorld::occupancy() const {
   std::array<std::optional<Piece>, 64> occ{};
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
     if (static_cast<int>(i) == held_ || !on_surface(pieces_[i])) continue;
-    const vision::PhysicalPiece p = view(pieces_[i]);
-    if (!p.upright) continue;
-    const auto s = geometry_.square_at(p.x_m, p.y_m);
-    if (!s) continue;
-    const board::Point3 c = geometry_.p_BS(*s);
-    if (std::hypot(p.x_m - c.x, p.y_m - c.y) <= geometry_.square_size_m / 4) {
-      occ[static_cast<std::size_t>(s->index())] = p.piece;
-    }
+    detail::occupy(occ, geometry_, view(pieces_[i]));
   }
   return occ;
 }

@@ -8,6 +8,7 @@
 
 #include "chessarm/arm/kinematics.hpp"
 #include "chessarm/sim/physical_world.hpp"
+#include "world_detail.hpp"
 
 namespace chessarm::sim {
 namespace {
@@ -16,10 +17,19 @@ using board::Piece;
 using board::PieceType;
 using board::Square;
 
-std::string fmt_xy(const Eigen::Vector3d& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
-  return buf;
+using detail::fmt_xy;
+
+// Adds every piece of `position` upright on its square centre (white at yaw 0, black at pi).
+void stand_pieces(const board::BoardGeometry& geometry, const board::Position& position,
+                  std::vector<vision::PhysicalPiece>* pieces) {
+  for (int i = 0; i < 64; ++i) {
+    const Square s(i);
+    if (auto p = position.piece_on(s)) {
+      const board::Point3 c = geometry.p_BS(s);
+      const double yaw = p->color == board::Color::kWhite ? 0.0 : std::numbers::pi;
+      pieces->push_back({*p, c.x, c.y, true, yaw});
+    }
+  }
 }
 
 }  // namespace
@@ -84,14 +94,7 @@ void World::reset(const board::Position& position) {
   held_.reset();
   occluder_.reset();
   person_side_slots_used_ = 0;
-  for (int i = 0; i < 64; ++i) {
-    const Square s(i);
-    if (auto p = position.piece_on(s)) {
-      const board::Point3 c = geometry_.p_BS(s);
-      const double yaw = p->color == board::Color::kWhite ? 0.0 : std::numbers::pi;
-      pieces_.push_back({*p, c.x, c.y, true, yaw});
-    }
-  }
+  stand_pieces(geometry_, position, &pieces_);
   for (const board::ReserveSlot& slot : geometry_.reserve_slots) {
     pieces_.push_back({slot.piece, slot.p_B.x, slot.p_B.y, true, 0.0});
   }
@@ -277,14 +280,7 @@ void World::fix_board(const board::Position& position) {
   }
   pieces_ = std::move(off_board);
   held_.reset();
-  for (int i = 0; i < 64; ++i) {
-    const Square s(i);
-    if (auto p = position.piece_on(s)) {
-      const board::Point3 c = geometry_.p_BS(s);
-      const double yaw = p->color == board::Color::kWhite ? 0.0 : std::numbers::pi;
-      pieces_.push_back({*p, c.x, c.y, true, yaw});
-    }
-  }
+  stand_pieces(geometry_, position, &pieces_);
 }
 
 void World::place(const board::Piece& piece, double x_B, double y_B) {
@@ -304,11 +300,7 @@ bool World::remove_near(double x_B, double y_B, double radius_m) {
 }
 
 vision::Occluder World::hand_over(Square square) const {
-  const board::Point3 c = geometry_.p_BS(square);
-  vision::Occluder o;
-  o.p_B_palm = Eigen::Vector3d(c.x, c.y - 0.02, 0.09);
-  o.yaw_rad = 0.0;
-  return o;
+  return detail::hand_over(geometry_, square);
 }
 
 vision::SceneDescription World::scene() const {
@@ -323,15 +315,7 @@ vision::SceneDescription World::scene() const {
 std::array<std::optional<Piece>, 64> World::occupancy() const {
   if (physical_) return physical_->occupancy();
   std::array<std::optional<Piece>, 64> occ{};
-  for (const vision::PhysicalPiece& p : pieces_) {
-    if (!p.upright) continue;
-    const auto s = geometry_.square_at(p.x_m, p.y_m);
-    if (!s) continue;
-    const board::Point3 c = geometry_.p_BS(*s);
-    if (std::hypot(p.x_m - c.x, p.y_m - c.y) <= geometry_.square_size_m / 4) {
-      occ[static_cast<std::size_t>(s->index())] = p.piece;
-    }
-  }
+  for (const vision::PhysicalPiece& p : pieces_) detail::occupy(occ, geometry_, p);
   return occ;
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "../vision/pose_fixture.hpp"
 #include "chessarm/test/files.hpp"
 #include "cli/args.hpp"
 #include "cli_capture.hpp"
@@ -24,11 +25,7 @@ using chessarm::test::run;
 
 namespace {
 
-chessarm::vision::CameraModel sim_camera() {
-  auto c = chessarm::vision::CameraModel::load(resolve_data_path("assets/cameras/sim_1280x720.yaml"));
-  REQUIRE(c.has_value());
-  return *c;
-}
+using chessarm::vision::testing::shipped_sim_camera;
 
 fs::path scratch(const std::string& name) { return chessarm::test::scratch_dir("webcli", name); }
 
@@ -55,7 +52,7 @@ std::string listening_address(int port) {
 
 TEST_CASE("Web server: listens on 127.0.0.1 by default, on another address only when it is named") {
   const chessarm::planner::PlannerConfig cfg;
-  LiveState live(cfg, sim_camera());
+  LiveState live(cfg, shipped_sim_camera());
   auto local = WebServer::start(WebAddress{}, live);
   REQUIRE(local.has_value());
   CHECK(listening_address((*local)->port()) == "0100007F");  // 127.0.0.1
@@ -88,7 +85,7 @@ TEST_CASE("play --web: a bad address is a usage error before anything starts") {
 
 TEST_CASE("play --web: a port in use is refused, naming the address, before the game starts") {
   const chessarm::planner::PlannerConfig cfg;
-  LiveState live(cfg, sim_camera());
+  LiveState live(cfg, shipped_sim_camera());
   auto taken = WebServer::start(WebAddress{}, live);
   REQUIRE(taken.has_value());
   const std::string port = std::to_string((*taken)->port());

@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "../vision/pose_fixture.hpp"
 #include "chessarm/arm/kinematics.hpp"
 #include "chessarm/board/notation.hpp"
 #include "config/app_config.hpp"
@@ -35,11 +36,7 @@ using chessarm::board::Position;
 
 namespace {
 
-chessarm::vision::CameraModel sim_camera() {
-  auto c = chessarm::vision::CameraModel::load(resolve_data_path("assets/cameras/sim_1280x720.yaml"));
-  REQUIRE(c.has_value());
-  return *c;
-}
+using chessarm::vision::testing::shipped_sim_camera;
 
 PlyRecorded ply(int n, const Position& before, const std::string& uci) {
   PlyRecorded r;
@@ -96,7 +93,7 @@ TEST_CASE("Web address: PORT or HOST:PORT, 127.0.0.1 unless a host is named, bad
 
 TEST_CASE("Web server: serves the page and the state on 127.0.0.1, refuses every other method") {
   const chessarm::planner::PlannerConfig cfg;
-  LiveState live(cfg, sim_camera());
+  LiveState live(cfg, shipped_sim_camera());
   GameStarted g;
   g.start = g.position = Position::start();
   g.X_RB = cfg.X_RB.matrix();
@@ -143,7 +140,7 @@ TEST_CASE("Web server: serves the page and the state on 127.0.0.1, refuses every
 
 TEST_CASE("Web server: a port in use is refused with the address named") {
   const chessarm::planner::PlannerConfig cfg;
-  LiveState live(cfg, sim_camera());
+  LiveState live(cfg, shipped_sim_camera());
   auto first = WebServer::start(WebAddress{}, live);
   REQUIRE(first.has_value());
   WebAddress same;
@@ -158,7 +155,7 @@ TEST_CASE("Web server: a port in use is refused with the address named") {
 
 TEST_CASE("Web server: the event stream starts with the state and then follows the game") {
   const chessarm::planner::PlannerConfig cfg;
-  LiveState live(cfg, sim_camera());
+  LiveState live(cfg, shipped_sim_camera());
   auto server = WebServer::start(WebAddress{}, live);
   REQUIRE(server.has_value());
   std::string received;
@@ -185,7 +182,7 @@ TEST_CASE("Web server: the event stream starts with the state and then follows t
 
 TEST_CASE("Live state: a reader that fell behind the ring gets the whole state again") {
   const chessarm::planner::PlannerConfig cfg;
-  LiveState live(cfg, sim_camera(), /*ring=*/8);
+  LiveState live(cfg, shipped_sim_camera(), /*ring=*/8);
   for (int i = 0; i < 20; ++i) live.on_event(Note{"line " + std::to_string(i)});
   CHECK(live.last_seq() == 20);
   const auto behind = live.wait_messages(3, std::chrono::milliseconds(0));
@@ -201,7 +198,7 @@ TEST_CASE("Live state: a reader that fell behind the ring gets the whole state a
 
 TEST_CASE("Web server: a reader that never reads does not hold up the game's events") {
   const chessarm::planner::PlannerConfig cfg;
-  LiveState live(cfg, sim_camera(), 64);
+  LiveState live(cfg, shipped_sim_camera(), 64);
   auto server = WebServer::start(WebAddress{}, live);
   REQUIRE(server.has_value());
   // A raw connection that asks for the stream and then never reads a byte.

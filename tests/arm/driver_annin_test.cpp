@@ -45,9 +45,7 @@ TEST_CASE("Annin6: RP position string: joints, FK of Annin's DH, flags, \\r\\n t
 }
 
 TEST_CASE("Annin6: connect (RP), blocking RJ move, read_state, home, park") {
-  Status<DriverError> s;
-  Rig rig = make_rig(annin(), &s, slow_ok());
-  REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
+  Rig rig = connected_rig(annin(), slow_ok());
   CHECK(rig.arm->firmware().protocol == Protocol::kAnnin6);
   const Eigen::VectorXd goal = deg(30, 20, -30, 45, 90, -60);
   auto m = rig.arm->move_joints(goal, 1.0);
@@ -72,9 +70,7 @@ TEST_CASE("Annin6: LL calibration from power-on ends at (0,0,0,0,90,0) with true
   EmulatorOptions eo = annin(200.0);
   eo.start_calibrated = false;
   eo.initial_q = deg(10, 5, -5, 20, 30, -40);
-  Status<DriverError> s;
-  Rig rig = make_rig(eo, &s, slow_ok());
-  REQUIRE(s);
+  Rig rig = connected_rig(eo, slow_ok());
   auto before = rig.arm->read_state();
   REQUIRE(before);
   CHECK(before->q.cwiseAbs().maxCoeff() < 1e-9);  // counters start at 0 wherever the arm is
@@ -88,9 +84,7 @@ TEST_CASE("Annin6: LL calibration from power-on ends at (0,0,0,0,90,0) with true
 }
 
 TEST_CASE("Annin6: stream() as blocking RJ segments ends at the plan") {
-  Status<DriverError> s;
-  Rig rig = make_rig(annin(20.0), &s, slow_ok());
-  REQUIRE(s);
+  Rig rig = connected_rig(annin(20.0), slow_ok());
   const JointLimits limits = ar4_joint_limits(Ar4Model::kMk3);
   const Eigen::VectorXd q1 = deg(-20, 10, 10, 0, 30, 15);
   auto traj = make_point_to_point(Eigen::VectorXd::Zero(6), q1, limits, 1.0);
@@ -102,9 +96,7 @@ TEST_CASE("Annin6: stream() as blocking RJ segments ends at the plan") {
 }
 
 TEST_CASE("Annin6: limit-violating trajectory refused before any byte, firmware EL reply") {
-  Status<DriverError> s;
-  Rig rig = make_rig(annin(20.0), &s, slow_ok());
-  REQUIRE(s);
+  Rig rig = connected_rig(annin(20.0), slow_ok());
   const JointLimits limits = ar4_joint_limits(Ar4Model::kMk3);
   JointLimits loose = limits;
   loose.lower[2] = -2.0;
@@ -126,9 +118,7 @@ TEST_CASE("Annin6: limit-violating trajectory refused before any byte, firmware 
 }
 
 TEST_CASE("Annin6: E-stop during a move -> EB flag -> kEstop") {
-  Status<DriverError> s;
-  Rig rig = make_rig(annin(5.0), &s, slow_ok());
-  REQUIRE(s);
+  Rig rig = connected_rig(annin(5.0), slow_ok());
   rig.emu->inject(Fault{Fault::Kind::kEstop, rig.emu->received_lines() + 1, 0, 1});
   auto m = rig.arm->move_joints(deg(40, 0, 0, 0, 0, 0), 1.0);
   REQUIRE_FALSE(m);
@@ -140,9 +130,7 @@ TEST_CASE("Annin6: E-stop during a move -> EB flag -> kEstop") {
 }
 
 TEST_CASE("Annin6: a stalled joint -> EC collision flag -> kCollision naming the joint") {
-  Status<DriverError> s;
-  Rig rig = make_rig(annin(20.0), &s, slow_ok());
-  REQUIRE(s);
+  Rig rig = connected_rig(annin(20.0), slow_ok());
   rig.emu->inject(parse_fault("stall:2@" + std::to_string(rig.emu->received_lines() + 1)));
   auto m = rig.arm->move_joints(deg(0, 20, 0, 0, 0, 0), 1.0);
   REQUIRE_FALSE(m);
@@ -152,11 +140,9 @@ TEST_CASE("Annin6: a stalled joint -> EC collision flag -> kCollision naming the
 }
 
 TEST_CASE("Annin6: garbled and missing replies are specific errors") {
-  Status<DriverError> s;
   ConnectOptions co = slow_ok();
   co.reply_timeout = 100ms;
-  Rig rig = make_rig(annin(20.0), &s, co);
-  REQUIRE(s);
+  Rig rig = connected_rig(annin(20.0), co);
   rig.emu->inject(parse_fault("garble@" + std::to_string(rig.emu->received_lines() + 1)));
   auto a = rig.arm->read_state();
   REQUIRE_FALSE(a);

@@ -29,16 +29,9 @@ Rig plant_rig(Protocol protocol, const PlantOptions& plant, bool record_joint_sa
   eo.simulation_clock = true;
   eo.plant = plant;
   eo.record_joint_samples = record_joint_samples;
-  Rig r;
-  r.emu = std::make_unique<FirmwareEmulator>(eo);
-  r.arm = make_arm_driver(eo.protocol);
   ConnectOptions co;
-  co.time_scale = eo.time_scale;
   co.blocking_timeout = 10s;
-  co.simulation_clock = r.emu->simulation_clock();
-  auto s = r.arm->connect(r.emu->device_path(), co);
-  REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
-  return r;
+  return connected_rig(eo, co);
 }
 
 // A move that lifts the arm forward (J2 and J3 carry the arm's weight) at 0.85 of the limits.

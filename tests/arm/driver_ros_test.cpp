@@ -33,12 +33,9 @@ EmulatorOptions power_on(Ar4Model model) {
 
 /// A connected rig whose blocking routines (JC, PK) may take 20 s of simulated time.
 Rig blocking_rig(const EmulatorOptions& eo) {
-  Status<DriverError> s;
   ConnectOptions co;
   co.blocking_timeout = 20s;
-  Rig rig = make_rig(eo, &s, co);
-  REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
-  return rig;
+  return connected_rig(eo, co);
 }
 
 // Raw access to the emulator, as a host that speaks the wire protocol by hand.
@@ -76,9 +73,7 @@ std::array<double, 6> parse_jp(const std::string& jp) {
 
 TEST_CASE("Ros21: handshake reports version and model") {
   for (Ar4Model m : {Ar4Model::kMk1, Ar4Model::kMk2, Ar4Model::kMk3}) {
-    Status<DriverError> s;
-    Rig rig = make_rig(ros(1.0, m), &s);
-    REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
+    Rig rig = connected_rig(ros(1.0, m));
     CHECK(rig.arm->firmware().version == "2.1.0");
     CHECK(rig.arm->firmware().model == to_string(m));
     CHECK(rig.emu->received_log().front() == std::string("STA2.1.0B") + to_string(m));
@@ -199,9 +194,7 @@ TEST_CASE("Ros21: a silent device gives a clear timeout, not a hang") {
 TEST_CASE("Ros21: streamed trajectory ends at the plan, >= 100 Hz, one write per cycle") {
   // Real time (time scale 1): velocity streaming is sensitive to a starved host loop, and the
   // test machine is shared.
-  Status<DriverError> s;
-  Rig rig = make_rig(ros(1.0), &s);
-  REQUIRE(s);
+  Rig rig = connected_rig(ros(1.0));
   const JointLimits limits = ar4_joint_limits(Ar4Model::kMk3);
   const Eigen::VectorXd q1 = deg(10, -5, 8, 15, -10, 20);
   // 0.8 of the limits leaves the feedback some acceleration beyond the plan's (docs/arm_driver.md).
@@ -230,9 +223,7 @@ TEST_CASE("Ros21: streamed trajectory ends at the plan, >= 100 Hz, one write per
 }
 
 TEST_CASE("Ros21: limit-violating trajectories are refused before any byte is sent") {
-  Status<DriverError> s;
-  Rig rig = make_rig(ros(4.0), &s);
-  REQUIRE(s);
+  Rig rig = connected_rig(ros(4.0));
   const JointLimits limits = ar4_joint_limits(Ar4Model::kMk3);
   JointLimits loose = limits;
   loose.upper[1] = 2.0;
@@ -267,9 +258,7 @@ TEST_CASE("Ros21: limit-violating trajectories are refused before any byte is se
 }
 
 TEST_CASE("Ros21: a trajectory that does not start where the arm is gets refused") {
-  Status<DriverError> s;
-  Rig rig = make_rig(ros(4.0), &s);
-  REQUIRE(s);
+  Rig rig = connected_rig(ros(4.0));
   const JointLimits limits = ar4_joint_limits(Ar4Model::kMk3);
   auto traj = make_point_to_point(deg(10, 0, 0, 0, 0, 0), deg(20, 0, 0, 0, 0, 0), limits, 1.0);
   auto r = rig.arm->stream(traj, limits);
@@ -337,9 +326,7 @@ TEST_CASE("Ros21: park (PK) then home then reconnect" * doctest::test_suite("slo
 }
 
 TEST_CASE("Ros21: E-stop latch: ES1 while pressed, RE refused until released") {
-  Status<DriverError> s;
-  Rig rig = make_rig(ros(4.0), &s);
-  REQUIRE(s);
+  Rig rig = connected_rig(ros(4.0));
   rig.emu->press_estop();
   auto r = rig.arm->reset_estop();
   REQUIRE_FALSE(r);
@@ -363,10 +350,8 @@ struct FaultRun {
 };
 
 FaultRun stream_with_fault(const std::string& fault_text, StreamOptions so = {}) {
-  Status<DriverError> s;
   Fault f = parse_fault(fault_text);
-  Rig rig = make_rig(ros(4.0), &s);
-  REQUIRE(s);
+  Rig rig = connected_rig(ros(4.0));
   // Lines so far: ST; the stream adds JP (start check), then MV+JP per cycle. Trigger on the
   // MV of cycle `n`.
   const std::uint64_t base = rig.emu->received_lines();

@@ -28,15 +28,7 @@ using Clock = std::chrono::steady_clock;
 // `lockstep_s` = 0 leaves only the per-wake-up step bound (to test that bound alone).
 Rig sim_rig(EmulatorOptions eo, bool sim_clock) {
   eo.simulation_clock = sim_clock;
-  Rig r;
-  r.emu = std::make_unique<FirmwareEmulator>(eo);
-  r.arm = make_arm_driver(eo.protocol);
-  ConnectOptions co;
-  co.time_scale = eo.time_scale;
-  if (sim_clock) co.simulation_clock = r.emu->simulation_clock();
-  auto s = r.arm->connect(r.emu->device_path(), co);
-  REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
-  return r;
+  return connected_rig(eo);
 }
 
 Rig sim_rig(bool sim_clock, double lockstep_s = EmulatorOptions{}.lockstep_s) {
@@ -120,8 +112,9 @@ TEST_CASE("SimClock: a 500 ms stall of the streamer thread keeps the arm on the 
 }
 
 TEST_CASE("SimClock: without it the same streamer stall drifts the arm off the path") {
-  // The old behaviour (and the firmware-sim setup): the world runs on the wall clock x 3, so
-  // the arm keeps its last set-point for 1.5 s of simulated time; the tracking check stops it.
+  // Without the simulation clock (as the firmware-sim setup runs) the world runs on the wall
+  // clock x 3, so the arm keeps its last set-point for 1.5 s of simulated time; the tracking
+  // check stops it.
   Rig rig = sim_rig(false);
   const Run run = stream_with_stall(rig, Stall::kStreamer, 500);
   // (On a loaded host the wall-clock stream may already fail before the stall: the same

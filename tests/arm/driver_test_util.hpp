@@ -1,9 +1,12 @@
 #pragma once
 // Shared helpers for the driver <-> emulator tests (real ptys, real threads).
+#include <doctest/doctest.h>
+
 #include <Eigen/Core>
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include "chessarm/arm/driver/arm_driver.hpp"
 #include "chessarm/arm/driver/firmware_emulator.hpp"
@@ -34,7 +37,9 @@ struct Rig {
   std::unique_ptr<ArmDriver> arm;
 };
 
-/// An emulator and a driver of the same protocol, connected (check `status`).
+/// An emulator and a driver of the same protocol, connected (check `status`); with
+/// `eo.simulation_clock` the driver runs on the emulator's simulation clock (as `chessarm play`
+/// in simulation).
 inline Rig make_rig(const EmulatorOptions& eo, Status<DriverError>* status = nullptr,
                     ConnectOptions co = {}) {
   Rig r;
@@ -42,8 +47,17 @@ inline Rig make_rig(const EmulatorOptions& eo, Status<DriverError>* status = nul
   r.arm = make_arm_driver(eo.protocol);
   co.model = eo.model;
   co.time_scale = eo.time_scale;
+  if (eo.simulation_clock) co.simulation_clock = r.emu->simulation_clock();
   auto s = r.arm->connect(r.emu->device_path(), co);
   if (status) *status = s;
+  return r;
+}
+
+/// make_rig, the test case failing when the driver does not connect.
+inline Rig connected_rig(const EmulatorOptions& eo, ConnectOptions co = {}) {
+  Status<DriverError> s;
+  Rig r = make_rig(eo, &s, std::move(co));
+  REQUIRE_MESSAGE(s, (s ? "" : s.error().message));
   return r;
 }
 

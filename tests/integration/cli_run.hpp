@@ -1,36 +1,28 @@
 #pragma once
 // Running the real `chessarm` binary from the integration tests of the arm's special moves,
 // --show and hand-eye calibration: fork + exec with stdout and stderr to files.
-#include <fcntl.h>
+#include <doctest/doctest.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "chessarm/board/position.hpp"
+#include "chessarm/test/files.hpp"
+#include "chessarm/test/process.hpp"
 
 namespace cli_run {
 
 namespace fs = std::filesystem;
 
-inline fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("chessarm_it_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+/// <temp>/chessarm_it_<name>_<pid>, created empty.
+inline fs::path scratch(const std::string& name) { return chessarm::test::scratch_dir("it", name); }
 
-inline std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using chessarm::test::slurp;
 
 struct Run {
   int exit_code = -1;
@@ -42,22 +34,8 @@ struct Run {
 inline Run run(const std::string& exe, const std::vector<std::string>& args, const fs::path& dir,
                const std::string& tag) {
   const fs::path out = dir / (tag + ".out"), err = dir / (tag + ".err");
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fo, 1);
-    ::dup2(fe, 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out), slurp(err)};
+  const int code = chessarm::test::wait_exit(chessarm::test::spawn(exe, args, out, err));
+  return {code, slurp(out), slurp(err)};
 }
 
 /// The journal's lines (one JSON object per ply).
@@ -66,6 +44,19 @@ inline std::vector<nlohmann::json> journal(const fs::path& game) {
   std::ifstream in(game / "journal.jsonl");
   for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
   return out;
+}
+
+/// What stands on each square of `fen`, a1, b1, ..., h8 ('.' empty), as the journal's
+/// sim_truth.board and the web page's drawn board.
+inline std::string occupancy_of(const std::string& fen) {
+  const auto p = chessarm::board::Position::from_fen(fen);
+  REQUIRE(p.has_value());
+  std::string occ;
+  for (int s = 0; s < 64; ++s) {
+    const auto pc = p->piece_on(chessarm::board::Square(s));
+    occ += pc ? pc->to_char() : '.';
+  }
+  return occ;
 }
 
 /// A shell wrapper that starts the scripted UCI peer on `moves` (the engine option takes a

@@ -18,14 +18,13 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "../vision/real_data.hpp"
 #include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 using cli_run::Run;
 
 namespace {
-
-const fs::path kRealDir = fs::path(CHESSARM_SOURCE_DIR) / "assets/testdata/real/chess-ray-vision";
 
 // Sequence A: the start position and five single moves.
 const std::vector<std::string> kImages = {
@@ -37,33 +36,17 @@ const std::vector<std::string> kImages = {
     "images/rnbqkbnr-ppp2ppp-4p3-3p4-2PP4-4P3-PP3PPP-RNBQKBNR.jpg"};
 const std::vector<std::string> kPlies = {"d2d4", "d7d5", "c2c4", "e7e6", "e2e3"};
 
-// Each photo warped by its corners (corners.json) onto one fixed 800x800 view with the board's
-// corners at a1 (100, 700), h1 (700, 700), h8 (700, 100), a8 (100, 100): the photos were taken
-// hand-held with the board turned between them; a camera over a board is fixed. Each held 8
+// Each photo warped by its corners onto the fixed 800x800 view (ray_vision_in_view: the board's
+// corners at a1 (100, 700), h1 (700, 700), h8 (700, 100), a8 (100, 100)). Each held 8
 // frames, with 3 frames of a drawn hand (skin-coloured ellipse and arm) over the board before
 // the next photo.
 void write_game_video(const fs::path& file, size_t photos = kImages.size()) {
-  const auto corners = nlohmann::json::parse(std::ifstream(kRealDir / "corners.json"));
-  const std::vector<cv::Point2f> dst = {{100, 700}, {700, 700}, {700, 100}, {100, 100}};
   cv::VideoWriter w(file.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
                     {800, 800});
   REQUIRE(w.isOpened());
   cv::Mat previous;
   for (size_t n = 0; n < photos; ++n) {
-    const std::string& name = kImages[n];
-    std::vector<cv::Point2f> src;
-    for (const auto& i : corners["images"]) {
-      if (i["image"] != name) continue;
-      for (size_t k = 0; k < 4; ++k) {
-        src.emplace_back(i["corners"][2 * k].get<float>(), i["corners"][2 * k + 1].get<float>());
-      }
-    }
-    REQUIRE(src.size() == 4);
-    const cv::Mat photo = cv::imread((kRealDir / name).string());
-    REQUIRE_FALSE(photo.empty());
-    cv::Mat view;
-    cv::warpPerspective(photo, view, cv::getPerspectiveTransform(src, dst), {800, 800},
-                        cv::INTER_AREA);
+    const cv::Mat view = chessarm::vision::testing::ray_vision_in_view(kImages[n]);
     for (int k = 0; !previous.empty() && k < 3; ++k) {
       cv::Mat h = previous.clone();
       const cv::Point c(300 + 60 * k, 380 + 30 * k);

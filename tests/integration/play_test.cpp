@@ -8,7 +8,6 @@
 // CHESSARM_TEST_SEED=N: another seed for the kill -9 moment (default 20261213).
 #include <doctest/doctest.h>
 #include <csignal>
-#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,9 +25,12 @@
 #include <vector>
 
 #include "calib/hand_eye.hpp"
+#include "chessarm/test/files.hpp"
+#include "chessarm/test/process.hpp"
 #include "chessarm/board/notation.hpp"
 #include "chessarm/board/pgn.hpp"
 #include "chessarm/board/position.hpp"
+#include "cli_run.hpp"
 #include "config/app_config.hpp"
 #include "play/camera_source.hpp"
 
@@ -36,12 +38,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("chessarm_play_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return chessarm::test::scratch_dir("play", name); }
+
+using chessarm::test::exit_code_of;
+using chessarm::test::slurp;
 
 struct Run {
   int exit_code = -1;
@@ -49,33 +49,12 @@ struct Run {
 };
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(CHESSARM_EXE));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(CHESSARM_EXE, argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return chessarm::test::spawn(CHESSARM_EXE, args, log);
 }
 
 Run run(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = spawn(args, log);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(log)};
+  const int code = chessarm::test::wait_exit(spawn(args, log));
+  return {code, slurp(log)};
 }
 
 bool short_mode() {
@@ -132,8 +111,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-int exit_code_of(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
-
 // What the test saw of one game: when each ply reached the journal [s after the spawn].
 struct Life {
   int exit_code = -1;
@@ -181,24 +158,8 @@ void check_record(const fs::path& game) {
   }
 }
 
-std::vector<nlohmann::json> journal_json(const fs::path& game) {
-  std::vector<nlohmann::json> out;
-  std::ifstream in(game / "journal.jsonl");
-  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
-  return out;
-}
-
-// What stands on each square, a1, b1, ..., h8 ('.' empty), as the journal's sim_truth.board.
-std::string occupancy_of(const std::string& fen) {
-  const auto p = chessarm::board::Position::from_fen(fen);
-  REQUIRE(p.has_value());
-  std::string occ;
-  for (int s = 0; s < 64; ++s) {
-    const auto pc = p->piece_on(chessarm::board::Square(s));
-    occ += pc ? pc->to_char() : '.';
-  }
-  return occ;
-}
+using cli_run::journal;
+using cli_run::occupancy_of;
 
 // "<prefix>A mm, B deg" in `text` -> (A, B); (-1, -1) when missing.
 std::pair<double, double> mm_deg_after(const std::string& text, const std::string& prefix) {
@@ -370,7 +331,7 @@ TEST_CASE("Play: a board off its nominal pose is located by the camera and playe
   CHECK(err_mm < 1.0);
   CHECK(err_deg >= 0);
   CHECK(err_deg < 0.1);
-  const auto lines = journal_json(d / "game");
+  const auto lines = journal(d / "game");
   REQUIRE(lines.size() == 8);
   double max_placement_m = 0;
   int arm_plies = 0;
@@ -413,7 +374,7 @@ TEST_CASE("Play: on an offset board the nominal board pose misses the pieces, an
   CHECK(nominal_mm < 1.0);  // the program's X_RB is the nominal one
   CHECK(nominal_deg < 0.1);
   CHECK(r.output.find("does not show the position after") != std::string::npos);
-  const auto lines = journal_json(d / "game");
+  const auto lines = journal(d / "game");
   REQUIRE(lines.size() >= 2);
   const auto& arm = lines[1];
   CAPTURE(arm.dump());

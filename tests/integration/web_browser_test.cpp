@@ -32,28 +32,12 @@ namespace {
 
 constexpr const char* kChromium = "/usr/bin/chromium";
 
+// Each program in a process group of its own (Chromium starts helpers).
 pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const fs::path& out) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::setpgid(0, 0);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
+  return chessarm::test::spawn(exe, args, out, {}, true);
 }
 
-int wait_exit(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using chessarm::test::wait_exit;
 
 // The server's URL from the "web: URL" / "view: URL" line, waiting up to `seconds`.
 std::string wait_for_url(const fs::path& out, double seconds) {
@@ -89,16 +73,7 @@ std::string data_attr(const std::string& dom, const std::string& name) {
   return v;
 }
 
-std::string occupancy_of(const std::string& fen) {
-  const auto p = Position::from_fen(fen);
-  REQUIRE(p.has_value());
-  std::string occ;
-  for (int s = 0; s < 64; ++s) {
-    const auto pc = p->piece_on(chessarm::board::Square(s));
-    occ += pc ? pc->to_char() : '.';
-  }
-  return occ;
-}
+using cli_run::occupancy_of;
 
 // A recorded two-ply game with one arm motion, written with the record and motion-log code.
 fs::path small_game(const fs::path& dir) {

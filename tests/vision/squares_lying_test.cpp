@@ -179,6 +179,24 @@ void check_normal_positions(int random_views) {
   const board::BoardGeometry g;
   int flags = 0, views = 0;
   double worst = 0, worst_base = 0;
+  // One rendered view: its worst scores and the pieces flagged lying (printed as `label`).
+  const auto check_view = [&](const cv::Mat& img, const board::Position& pos,
+                              const std::string& label) {
+    const auto pieces = square_pieces(pos);
+    const auto X = locate(img, cam, g);
+    for (const auto& s : lying_scores(img, cam, X, g, pieces)) {
+      if (s.points >= LyingOptions{}.min_points) worst = std::max(worst, s.fraction());
+      if (s.base_points > 0) {
+        worst_base = std::max(worst_base, static_cast<double>(s.base_board) / s.base_points);
+      }
+    }
+    const auto lying = find_lying_pieces(img, cam, X, g, pieces);
+    flags += static_cast<int>(lying.size());
+    for (const auto& l : lying) {
+      std::printf("%s flagged %s: body %d of %d, base %d of %d\n", label.c_str(),
+                  l.square.to_string().c_str(), l.hits, l.points, l.base_board, l.base_points);
+    }
+  };
   for (const char* text : {"r1bq1rk1/pp2bppp/2n1pn2/3p4/2PP4/2N1PN2/PP3PPP/R2QKB1R w KQ - 0 8",
                            "r2q1rk1/1b1nbppp/p2ppn2/1p6/3NP3/1BN1BP2/PPPQ2PP/2KR3R w - - 0 11",
                            "rnbqkbnr/pppppppp/8/8/3Q4/4P3/PPPP1PPP/RNB1KBNR w KQkq - 0 1"}) {
@@ -192,22 +210,9 @@ void check_normal_positions(int random_views) {
         ro.light_dir_B = seed == 1 ? Eigen::Vector3d(-0.2, -0.6, 1.0) : Eigen::Vector3d(0.5, 0.4, 1.0);
         ro.ambient = seed == 1 ? 0.7 : 0.3;
         ro.light_intensity = seed == 1 ? 0.45 : 1.2;
-        const cv::Mat img = render(jittered_scene(pos, g, 0.004, seed * 17), cam, X_CB, ro);
-        const auto pieces = square_pieces(pos);
-        const auto X = locate(img, cam, g);
-        for (const auto& s : lying_scores(img, cam, X, g, pieces)) {
-          if (s.points >= LyingOptions{}.min_points) worst = std::max(worst, s.fraction());
-          if (s.base_points > 0) {
-            worst_base = std::max(worst_base, static_cast<double>(s.base_board) / s.base_points);
-          }
-        }
-        const auto lying = find_lying_pieces(img, cam, X, g, pieces);
-        flags += static_cast<int>(lying.size());
         ++views;
-        for (const auto& l : lying) {
-          std::printf("view %d flagged %s: body %d of %d, base %d of %d\n", views,
-                      l.square.to_string().c_str(), l.hits, l.points, l.base_board, l.base_points);
-        }
+        check_view(render(jittered_scene(pos, g, 0.004, seed * 17), cam, X_CB, ro), pos,
+                   "view " + std::to_string(views));
       }
     }
   }
@@ -233,22 +238,9 @@ void check_normal_positions(int random_views) {
     ro.light_dir_B = {range(-0.6, 0.6), range(-0.6, 0.6), 1.0};
     ro.seed = static_cast<uint64_t>(v) + 100;
     const auto pos = fen(middlegames[v % 4]);
-    const cv::Mat img = render(jittered_scene(pos, g, 0.004, static_cast<uint64_t>(v) + 7), cam, X_CB, ro);
-    const auto pieces = square_pieces(pos);
-    const auto X = locate(img, cam, g);
-    for (const auto& s : lying_scores(img, cam, X, g, pieces)) {
-      if (s.points >= LyingOptions{}.min_points) worst = std::max(worst, s.fraction());
-      if (s.base_points > 0) {
-        worst_base = std::max(worst_base, static_cast<double>(s.base_board) / s.base_points);
-      }
-    }
-    const auto lying = find_lying_pieces(img, cam, X, g, pieces);
-    flags += static_cast<int>(lying.size());
     ++views;
-    for (const auto& l : lying) {
-      std::printf("random view %d flagged %s: body %d of %d, base %d of %d\n", v,
-                  l.square.to_string().c_str(), l.hits, l.points, l.base_board, l.base_points);
-    }
+    check_view(render(jittered_scene(pos, g, 0.004, static_cast<uint64_t>(v) + 7), cam, X_CB, ro),
+               pos, "random view " + std::to_string(v));
   }
   std::printf("normal positions: %d views, %d flags, worst fraction %.2f, worst base %.2f\n", views,
               flags, worst, worst_base);

@@ -6,7 +6,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -16,6 +15,7 @@
 #include "chessarm/vision/board_location.hpp"
 #include "chessarm/vision/image_io.hpp"
 #include "chessarm/vision/replay.hpp"
+#include "real_data.hpp"
 
 using chessarm::test::message_of;
 
@@ -26,7 +26,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const fs::path kReplays = fs::path(CHESSARM_SOURCE_DIR) / "assets" / "replays";
-const fs::path kRealDir = fs::path(CHESSARM_SOURCE_DIR) / "assets/testdata/real/chess-ray-vision";
 
 fs::path scratch(const std::string& name) { return chessarm::test::build_scratch_dir(name); }
 
@@ -48,20 +47,32 @@ std::vector<cv::Mat> folder_frames(const fs::path& dir, const ReplayManifest& m)
   return out;
 }
 
+// The rendered italian_daylight replay as an AVI in build scratch folder `name`, and the
+// options that read it: its camera, every frame, 2 stable frames. Each frame is written once:
+// a hand frame held still for several frames is a motionless hand, which the stability filter
+// does not catch (docs/vision_perception.md, Limits).
+struct ItalianVideo {
+  ReplayManifest manifest;
+  fs::path file;
+  VideoReplayOptions options;
+};
+
+ItalianVideo italian_video(const std::string& name) {
+  const fs::path dir = kReplays / "italian_daylight";
+  ItalianVideo v{load_manifest(dir.string()).value(), scratch(name) / "italian.avi", {}};
+  write_video(v.file, folder_frames(dir, v.manifest), 1);
+  v.options.camera = CameraModel::load((dir / v.manifest.camera_file).string()).value();
+  v.options.sample_fps = 0;
+  v.options.stable_frames = 2;
+  return v;
+}
+
 }  // namespace
 
 TEST_CASE("Video replay: a rendered game as an AVI reads back to its recorded moves (tags)") {
-  const fs::path dir = kReplays / "italian_daylight";
-  const auto m = load_manifest(dir.string()).value();
-  // Each frame once: a hand frame held still for several frames is a motionless hand, which
-  // the stability filter does not catch (docs/vision_perception.md, Limits).
-  const fs::path video = scratch("video_render") / "italian.avi";
-  write_video(video, folder_frames(dir, m), 1);
-  VideoReplayOptions o;
-  o.camera = CameraModel::load((dir / m.camera_file).string()).value();
-  o.sample_fps = 0;
-  o.stable_frames = 2;
-  auto r = replay_video(video.string(), o);
+  const ItalianVideo v = italian_video("video_render");
+  const ReplayManifest& m = v.manifest;
+  auto r = replay_video(v.file.string(), v.options);
   REQUIRE_MESSAGE(r, message_of(r));
   CHECK_MESSAGE(!r->stop, (r->stop ? r->stop->message : ""));
   REQUIRE(r->moves.size() == m.expected_uci.size());
@@ -69,17 +80,11 @@ TEST_CASE("Video replay: a rendered game as an AVI reads back to its recorded mo
 }
 
 TEST_CASE("Video replay: a truncated file stops with a clear message and keeps the moves read") {
-  const fs::path dir = kReplays / "italian_daylight";
-  const auto m = load_manifest(dir.string()).value();
-  const fs::path video = scratch("video_truncated") / "italian.avi";
-  write_video(video, folder_frames(dir, m), 1);
-  const auto full = fs::file_size(video);
-  fs::resize_file(video, full * 6 / 10);
-  VideoReplayOptions o;
-  o.camera = CameraModel::load((dir / m.camera_file).string()).value();
-  o.sample_fps = 0;
-  o.stable_frames = 2;
-  auto r = replay_video(video.string(), o);
+  const ItalianVideo v = italian_video("video_truncated");
+  const ReplayManifest& m = v.manifest;
+  const auto full = fs::file_size(v.file);
+  fs::resize_file(v.file, full * 6 / 10);
+  auto r = replay_video(v.file.string(), v.options);
   REQUIRE_MESSAGE(r, message_of(r));
   REQUIRE(r->stop);
   MESSAGE(r->stop->message);
@@ -117,29 +122,12 @@ namespace {
 // with the board moved between them, a video has a fixed camera. What is synthetic: that warp,
 // the holding of each photo for 8 frames, and 3 frames with a drawn "hand" (a skin-coloured
 // ellipse and arm) over the board between the positions.
-const std::array<cv::Point2d, 4> kCanon = {cv::Point2d(100, 700), cv::Point2d(700, 700),
-                                           cv::Point2d(700, 100), cv::Point2d(100, 100)};
+const std::array<cv::Point2d, 4>& kCanon = testing::kRayVisionView;
 
 std::vector<cv::Mat> real_sequence_frames(const std::vector<std::string>& images) {
-  const auto corners = nlohmann::json::parse(std::ifstream(kRealDir / "corners.json"));
   std::vector<cv::Mat> out;
-  for (const auto& name : images) {
-    std::vector<cv::Point2f> src, dst;
-    for (const auto& i : corners["images"]) {
-      if (i["image"] != name) continue;
-      for (size_t k = 0; k < 4; ++k) {
-        src.emplace_back(i["corners"][2 * k].get<float>(), i["corners"][2 * k + 1].get<float>());
-        dst.emplace_back(kCanon[k]);
-      }
-    }
-    REQUIRE(src.size() == 4);
-    const cv::Mat photo = cv::imread((kRealDir / name).string());
-    REQUIRE_FALSE(photo.empty());
-    cv::Mat view;
-    cv::warpPerspective(photo, view, cv::getPerspectiveTransform(src, dst), {800, 800},
-                        cv::INTER_AREA);
-    out.push_back(view);
-  }
+  out.reserve(images.size());
+  for (const auto& name : images) out.push_back(testing::ray_vision_in_view(name));
   return out;
 }
 

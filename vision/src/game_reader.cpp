@@ -67,24 +67,13 @@ Expected<FrameResult, ReaderError> GameReader::feed(const cv::Mat& image,
   }
   out.observation =
       observe_squares(image, camera_, X_CB, geometry_, &*reference_, options_.squares);
-  const double motion =
-      previous_.empty() ? 0.0 : board_motion(previous_, image, camera_, X_CB, geometry_);
-  previous_ = image.clone();
-  const StabilityState st = stability_.push(out.observation, motion);
-  if (st != StabilityState::kStable) {
-    out.kind = FrameResult::Kind::kWaiting;
-    out.reason = stability_.reason();
-    return out;
-  }
-  const SquareObservations stable = *stability_.stable();
+  const std::optional<SquareObservations> reading = stable_reading(image, X_CB, &out);
+  if (!reading) return out;
+  const SquareObservations& stable = *reading;
 
   if (!baseline_) {
-    const auto expected = SquareObservations::from_position(game_.position());
-    const std::string bad = detail::confident_differences(stable, expected);
-    if (!bad.empty()) {
-      return fail(ReaderErrorCode::kStartMismatch,
-                  "the board does not show the start position " + game_.position().to_fen() +
-                      " (squares " + bad + ")");
+    if (auto bad = detail::start_mismatch(stable, game_.position())) {
+      return fail(ReaderErrorCode::kStartMismatch, *bad);
     }
     baseline_ = stable;
     out.kind = FrameResult::Kind::kNoChange;
@@ -99,24 +88,36 @@ Expected<FrameResult, ReaderError> GameReader::feed(const cv::Mat& image,
       out.kind = FrameResult::Kind::kNoChange;
       return out;
     }
-    ReaderErrorCode code = ReaderErrorCode::kNoLegalMatch;
-    switch (move.error().code) {
-      case InferenceErrorCode::kAmbiguous: code = ReaderErrorCode::kAmbiguous; break;
-      case InferenceErrorCode::kPromotionPiece: code = ReaderErrorCode::kPromotionPiece; break;
-      case InferenceErrorCode::kUnreadable: code = ReaderErrorCode::kUnreadable; break;
-      default: break;
-    }
-    return fail(code, move.error().message);
+    return fail(detail::reader_code(move.error().code), move.error().message);
   }
-  out.kind = FrameResult::Kind::kMove;
-  out.move = move->move;
-  out.san = board::to_san(game_.position(), move->move);
-  auto played = game_.play(move->move);
-  CHESSARM_ASSERT(played.has_value());
-  baseline_ = stable;
+  accept(move->move, stable, &out);
   reference_ = make_reference(image, camera_, X_CB, geometry_, game_.position(),
                               options_.squares);
   return out;
+}
+
+void GameReader::accept(const board::Move& move, const SquareObservations& stable,
+                        FrameResult* out) {
+  out->kind = FrameResult::Kind::kMove;
+  out->move = move;
+  out->san = board::to_san(game_.position(), move);
+  auto played = game_.play(move);
+  CHESSARM_ASSERT(played.has_value());
+  baseline_ = stable;
+}
+
+std::optional<SquareObservations> GameReader::stable_reading(const cv::Mat& image,
+                                                             const Eigen::Isometry3d& X_CB,
+                                                             FrameResult* out) {
+  const double motion =
+      previous_.empty() ? 0.0 : board_motion(previous_, image, camera_, X_CB, geometry_);
+  previous_ = image.clone();
+  if (stability_.push(out->observation, motion) != StabilityState::kStable) {
+    out->kind = FrameResult::Kind::kWaiting;
+    out->reason = stability_.reason();
+    return std::nullopt;
+  }
+  return *stability_.stable();
 }
 
 }  // namespace chessarm::vision

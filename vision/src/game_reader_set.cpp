@@ -2,7 +2,6 @@
 // position, moves read from what changed between stable frames.
 #include <utility>
 
-#include "chessarm/board/notation.hpp"
 #include "start_check.hpp"
 #include "chessarm/vision/board_change.hpp"
 #include "chessarm/vision/game_reader.hpp"
@@ -10,21 +9,14 @@
 namespace chessarm::vision {
 namespace {
 
+using detail::reader_code;
+
 ReaderErrorCode reader_code(SetModelErrorCode code) {
   switch (code) {
     case SetModelErrorCode::kBadImage:
     case SetModelErrorCode::kImageSize: return ReaderErrorCode::kBadFrame;
     case SetModelErrorCode::kBadView: return ReaderErrorCode::kBoardNotFound;
     default: return ReaderErrorCode::kSetModel;
-  }
-}
-
-ReaderErrorCode reader_code(InferenceErrorCode code) {
-  switch (code) {
-    case InferenceErrorCode::kAmbiguous: return ReaderErrorCode::kAmbiguous;
-    case InferenceErrorCode::kPromotionPiece: return ReaderErrorCode::kPromotionPiece;
-    case InferenceErrorCode::kUnreadable: return ReaderErrorCode::kUnreadable;
-    default: return ReaderErrorCode::kNoLegalMatch;
   }
 }
 
@@ -53,25 +45,15 @@ Expected<FrameResult, ReaderError> GameReader::feed_set(const cv::Mat& image,
   auto obs = set_model_->classify(image, view);
   if (!obs) return fail(reader_code(obs.error().code), obs.error().message);
   out.observation = *obs;
-  const double motion =
-      previous_.empty() ? 0.0 : board_motion(previous_, image, camera_, X_CB, geometry_);
-  previous_ = image.clone();
-  if (stability_.push(out.observation, motion) != StabilityState::kStable) {
-    out.kind = FrameResult::Kind::kWaiting;
-    out.reason = stability_.reason();
-    return out;
-  }
-  const SquareObservations stable = *stability_.stable();
+  const std::optional<SquareObservations> reading = stable_reading(image, X_CB, &out);
+  if (!reading) return out;
+  const SquareObservations& stable = *reading;
 
   if (!started) {
     // The model was learned from this frame; squares it still reads confidently otherwise
     // mean the frame cannot be the start position (or the set cannot be told apart).
-    const auto expected = SquareObservations::from_position(game_.position());
-    const std::string bad = detail::confident_differences(stable, expected);
-    if (!bad.empty()) {
-      return fail(ReaderErrorCode::kStartMismatch,
-                  "the board does not show the start position " + game_.position().to_fen() +
-                      " (squares " + bad + ")");
+    if (auto bad = detail::start_mismatch(stable, game_.position())) {
+      return fail(ReaderErrorCode::kStartMismatch, *bad);
     }
     baseline_ = stable;
     baseline_image_ = image.clone();
@@ -92,12 +74,7 @@ Expected<FrameResult, ReaderError> GameReader::feed_set(const cv::Mat& image,
     }
     return fail(reader_code(move.error().code), move.error().message);
   }
-  out.kind = FrameResult::Kind::kMove;
-  out.move = move->move;
-  out.san = board::to_san(game_.position(), move->move);
-  auto played = game_.play(move->move);
-  CHESSARM_ASSERT(played.has_value());
-  baseline_ = stable;
+  accept(move->move, stable, &out);
   baseline_image_ = image.clone();
   baseline_view_ = view;
   using Update = GameReaderOptions::ModelUpdate;

@@ -19,17 +19,7 @@
 namespace chessarm::vision {
 namespace fs = std::filesystem;
 
-namespace {
-
-std::optional<board::PieceType> parse_piece(const std::string& s) {
-  if (s == "q") return board::PieceType::kQueen;
-  if (s == "r") return board::PieceType::kRook;
-  if (s == "b") return board::PieceType::kBishop;
-  if (s == "n") return board::PieceType::kKnight;
-  return std::nullopt;
-}
-
-}  // namespace
+using detail::parse_piece;
 
 Expected<ReplayManifest, ReplayError> load_manifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "manifest.yaml").string();

@@ -9,14 +9,6 @@
 namespace chessarm::vision::detail {
 namespace {
 
-std::optional<board::PieceType> parse_piece(const std::string& s) {
-  if (s == "q") return board::PieceType::kQueen;
-  if (s == "r") return board::PieceType::kRook;
-  if (s == "b") return board::PieceType::kBishop;
-  if (s == "n") return board::PieceType::kKnight;
-  return std::nullopt;
-}
-
 std::string placement_of(const board::Position& pos) {
   std::string s(64, '.');
   for (int i = 0; i < 64; ++i) {
@@ -91,6 +83,14 @@ Expected<std::unique_ptr<GameReader>, std::string> make_reader(const LoopSetup& 
 }
 
 }  // namespace
+
+std::optional<board::PieceType> parse_piece(const std::string& s) {
+  if (s == "q") return board::PieceType::kQueen;
+  if (s == "r") return board::PieceType::kRook;
+  if (s == "b") return board::PieceType::kBishop;
+  if (s == "n") return board::PieceType::kKnight;
+  return std::nullopt;
+}
 
 void run_replay(const LoopSetup& setup, const FrameSource& source,
                 const std::function<void(const ReplayMove&)>& on_move,

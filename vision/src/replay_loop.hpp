@@ -42,6 +42,9 @@ struct LoopSetup {
   std::string event, site;
 };
 
+/// The promotion piece a manifest names: "q", "r", "b" or "n"; nullopt for anything else.
+std::optional<board::PieceType> parse_piece(const std::string& s);
+
 /// Runs the frames; result->stop is set at the first frame that cannot be used (moves so far
 /// kept, PGN written up to there).
 void run_replay(const LoopSetup& setup, const FrameSource& source,

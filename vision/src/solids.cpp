@@ -95,31 +95,12 @@ bool hit_ellipsoid(const Ellipsoid& e, const Eigen::Vector3d& o, const Eigen::Ve
   return false;
 }
 
+// Clips (*t0, *t1) to the part of o + t d inside the axis-aligned box (slab method); false when
+// nothing is left. `entry_axis`, when given: the axis whose slab bounds the clipped entry *t0
+// (-1 when none does: the entry is the given *t0).
 bool slab(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-          double* t0, double* t1) {
+          double* t0, double* t1, int* entry_axis = nullptr) {
   double lo = *t0, hi = *t1;
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-15) {
-      if (o[a] < box.min()[a] || o[a] > box.max()[a]) return false;
-      continue;
-    }
-    const double inv = 1.0 / d[a];
-    double ta = (box.min()[a] - o[a]) * inv, tb = (box.max()[a] - o[a]) * inv;
-    if (ta > tb) std::swap(ta, tb);
-    lo = std::max(lo, ta);
-    hi = std::min(hi, tb);
-    if (lo > hi) return false;
-  }
-  *t0 = lo;
-  *t1 = hi;
-  return true;
-}
-
-// Entry into the axis-aligned box along o + t d with t in (t_min, t_max), and the outward
-// normal of the face entered.
-bool hit_box(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-             double t_min, double t_max, Hit* hit) {
-  double lo = -std::numeric_limits<double>::infinity(), hi = t_max;
   int axis = -1;
   for (int a = 0; a < 3; ++a) {
     if (std::abs(d[a]) < 1e-15) {
@@ -136,6 +117,19 @@ bool hit_box(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& o, const Eig
     hi = std::min(hi, tb);
     if (lo > hi) return false;
   }
+  *t0 = lo;
+  *t1 = hi;
+  if (entry_axis) *entry_axis = axis;
+  return true;
+}
+
+// Entry into the axis-aligned box along o + t d with t in (t_min, t_max), and the outward
+// normal of the face entered.
+bool hit_box(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+             double t_min, double t_max, Hit* hit) {
+  double lo = -std::numeric_limits<double>::infinity(), hi = t_max;
+  int axis = -1;
+  if (!slab(box, o, d, &lo, &hi, &axis)) return false;
   if (axis < 0 || !(lo > t_min && lo < t_max)) return false;
   hit->t = lo;
   hit->n_L = Eigen::Vector3d::Zero();

@@ -76,6 +76,14 @@ Geometry sampling_geometry(const board::BoardGeometry& g, const SquareOptions& o
   return s;
 }
 
+// sampling_geometry, once the options and the image are checked (both passes start so).
+Geometry checked_geometry(const cv::Mat& image, const CameraModel& camera,
+                          const board::BoardGeometry& g, const SquareOptions& o) {
+  o.validate();
+  check_image(image, camera);
+  return sampling_geometry(g, o);
+}
+
 // Median over `xs` of distance(x, p, shadow_ok); 1e9 for no points.
 double median_distance(const std::vector<cv::Vec3d>& xs, const cv::Vec3d& p, bool shadow_ok,
                        double highlight_ok = 1.0) {
@@ -136,6 +144,13 @@ class Sampler {
   }
 
   double depth(int i) const { return depth_[static_cast<size_t>(i)]; }
+  /// The squares, nearest the camera first.
+  std::array<int, 64> front_to_back() const {
+    std::array<int, 64> order{};
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return depth(a) < depth(b); });
+    return order;
+  }
 
   /// Marks square i occupied by a piece `height_m` tall: its slim silhouette hides what lies
   /// behind it.
@@ -386,16 +401,11 @@ namespace {
 SquareObservations classify(const cv::Mat& image, const CameraModel& camera,
                             const Eigen::Isometry3d& X_CB, const board::BoardGeometry& geometry,
                             const SquareReference* reference, const SquareOptions& options) {
-  options.validate();
-  check_image(image, camera);
-  const Geometry sg = sampling_geometry(geometry, options);
+  const Geometry sg = checked_geometry(image, camera, geometry, options);
   const Gain gain = fit_gain(image, camera, X_CB, geometry);
   Sampler sampler(image, camera, X_CB, geometry, sg);
 
-  std::array<int, 64> order{};
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return sampler.depth(a) < sampler.depth(b); });
+  const std::array<int, 64> order = sampler.front_to_back();
 
   // First pass without masks: prototypes of the empty classes from the image.
   Samples first;
@@ -531,15 +541,10 @@ SquareReference learn_reference(const cv::Mat& image, const CameraModel& camera,
                                 const Eigen::Isometry3d& X_CB,
                                 const board::BoardGeometry& geometry, const SquarePieces& pieces,
                                 const SquareOptions& options) {
-  options.validate();
-  check_image(image, camera);
-  const Geometry sg = sampling_geometry(geometry, options);
+  const Geometry sg = checked_geometry(image, camera, geometry, options);
   const Gain gain = fit_gain(image, camera, X_CB, geometry);
   Sampler sampler(image, camera, X_CB, geometry, sg);
-  std::array<int, 64> order{};
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return sampler.depth(a) < sampler.depth(b); });
+  const std::array<int, 64> order = sampler.front_to_back();
   SquareReference ref;
   Samples s;
   cv::Vec3d white(0, 0, 0), black(0, 0, 0);

@@ -128,6 +128,13 @@ class GameReader {
   BoardView baseline_view_;
   PoseViewCache set_views_;  // tags: the view of the pose (built again when the pose moves)
 
+  /// The stability gate of both classifiers: the stable observation, or nullopt with `out`
+  /// set to kWaiting while the board moves or the readings disagree.
+  std::optional<SquareObservations> stable_reading(const cv::Mat& image,
+                                                   const Eigen::Isometry3d& X_CB,
+                                                   FrameResult* out);
+  /// Plays the inferred `move` (into `out`); `stable` becomes the baseline.
+  void accept(const board::Move& move, const SquareObservations& stable, FrameResult* out);
   Expected<FrameResult, ReaderError> feed_set(const cv::Mat& image,
                                               std::optional<board::PieceType> promotion,
                                               FrameResult out);
