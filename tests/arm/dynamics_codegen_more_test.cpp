@@ -1,12 +1,14 @@
 // The generated derivatives, Jacobian, forward dynamics and batch inverse dynamics of the AR4
 // MK3, the 7-joint test arm and the UR5e-like and Panda-like URDFs, against the recursive
-// implementation (chessarm::arm::Dynamics) and central differences of it and of the generated fk.
+// implementation (chessarm::arm::Dynamics) and central differences of it and of the generated fk;
+// the generated sin/cos against std::sin and std::cos.
 
 #include <doctest/doctest.h>
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -212,4 +214,65 @@ TEST_CASE("Codegen: UR5e-DH and Panda-DH derivatives, Jacobian, forward dynamics
             221);
   check_all(urdf_arm("/assets/robots/panda_dh.urdf"), CHESSARM_GENERATED_OF(generated::dyn_panda),
             231);
+}
+
+// |a - b| in units of the last place of b (glibc's result, within 0.52 ulp of the exact one).
+double ulps(double a, double b) {
+  if (a == b) return 0.0;
+  const double ulp = std::nextafter(std::abs(b), std::numeric_limits<double>::infinity()) -
+                     std::abs(b);
+  return std::abs(a - b) / ulp;
+}
+
+TEST_CASE("Codegen: the generated sin/cos is within 3.5 ulp of std::sin/std::cos, libm's beyond 1e5") {
+  // Stated bound: the reduction rounds r = x - k pi/2 once (half an ulp of r), the polynomials
+  // add about one ulp, glibc's own error is up to 0.52 ulp: 2.93 ulp measured against glibc over
+  // 2e6 angles per range (2.41 against the exact value), so 3.5 ulp.
+  namespace g = generated::ar4_mk3;
+  std::mt19937_64 rng(41);
+  constexpr double kPi = 3.141592653589793;
+  std::vector<double> x;
+  for (const double range : {kPi / 4, 2 * kPi, 300.0, 99999.0}) {
+    std::uniform_real_distribution<double> U(-range, range);
+    for (int i = 0; i < 20000; ++i) x.push_back(U(rng));
+  }
+  // Near multiples of pi/2, where r is small and a short reduction would lose its digits.
+  std::uniform_int_distribution<long> K(-63000, 63000);
+  for (int i = 0; i < 4000; ++i) {
+    double v = static_cast<double>(static_cast<long double>(K(rng)) *
+                                   1.5707963267948966192313216916397514L);
+    for (int d = 0; d < 3; ++d, v = std::nextafter(v, 1e6)) x.push_back(v);
+  }
+  x.push_back(0.0);
+  x.push_back(-0.0);
+  const std::size_t fast = x.size();
+  // Beyond the polynomial's range: libm's values exactly.
+  for (const double v : {1e5, -1e5, 3e5, 1e300, std::numeric_limits<double>::infinity(),
+                         std::numeric_limits<double>::quiet_NaN()}) {
+    x.push_back(v);
+  }
+  x.push_back(0.5);  // an odd count: the last angles go one by one
+  std::vector<double> s(x.size()), c(x.size());
+  g::sincos(static_cast<int>(x.size()), x.data(), s.data(), c.data());
+  double worst_s = 0, worst_c = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    CAPTURE(x[i]);
+    if (i >= fast && i + 1 < x.size()) {
+      if (std::isnan(std::sin(x[i]))) {
+        CHECK(std::isnan(s[i]));
+        CHECK(std::isnan(c[i]));
+      } else {
+        CHECK(s[i] == std::sin(x[i]));
+        CHECK(c[i] == std::cos(x[i]));
+      }
+      continue;
+    }
+    worst_s = std::max(worst_s, ulps(s[i], std::sin(x[i])));
+    worst_c = std::max(worst_c, ulps(c[i], std::cos(x[i])));
+  }
+  CAPTURE(worst_s);
+  CAPTURE(worst_c);
+  CHECK(worst_s <= 3.5);
+  CHECK(worst_c <= 3.5);
+  CHECK(worst_s > 0.0);  // not libm itself
 }

@@ -24,14 +24,17 @@ std::vector<Output> outputs(const std::string& name, const std::vector<Sym>& v) 
 
 // The sin/cos used by generated code: Cody & Waite's argument reduction by pi/2 in three parts
 // (W. J. Cody, W. Waite, "Software Manual for the Elementary Functions", 1980, ch. 8; the parts
-// have 33 significant bits, so k * part is exact for |k| < 2^20) and the Taylor series of sin
-// (to x^15) and cos (to x^16) on [-pi/4, pi/4], whose truncation errors there are 4.6e-17 and
-// 2e-18 (the first omitted terms, (pi/4)^17/17! and (pi/4)^18/18!), below half an ulp of the
-// results (>= 0.707 where they are largest). Coefficients are (-1)^n / n! rounded to double;
-// the polynomials are evaluated by Estrin's scheme (Knuth, TAOCP vol. 2, 4.6.4) for a short
-// dependency chain. The quadrant k comes from the low mantissa bits of x * 2/pi + 1.5 * 2^52
-// (= k mod 2^51), with no double -> integer conversion and no branch, so the same template
-// runs on doubles and on two-lane SIMD vectors. Arguments with |x| >= 1e5 (or NaN) go to libm.
+// have 33 significant bits, so k * part is exact for |k| < 2^20) and minimax polynomials on
+// [-pi/4, pi/4]: sin r = r + r^3 S(r^2) with S of degree 5 and cos r = 1 - r^2/2 + r^4 C(r^2)
+// with C of degree 5, the coefficients of fdlibm's __kernel_sin and __kernel_cos (Sun
+// Microsystems, 1993; their stated bounds on [-pi/4, pi/4]: |sin r / r - (1 + r^2 S)| <= 2^-58,
+// |cos r - (1 - r^2/2 + r^4 C)| <= 2^-58), one term fewer in each than the Taylor series to the
+// same accuracy. The polynomials are evaluated by Estrin's scheme (Knuth, TAOCP vol. 2, 4.6.4)
+// for a short dependency chain. Measured against std::sin/std::cos: within 3 ulp of glibc's
+// result for |x| < 1e5 (tests/arm/dynamics_codegen_more_test.cpp). The quadrant k comes from
+// the low mantissa bits of x * 2/pi + 1.5 * 2^52 (= k mod 2^51), with no double -> integer
+// conversion and no branch, so the same template runs on doubles and on SIMD vectors.
+// Arguments with |x| >= 1e5 (or NaN) go to libm.
 const char* kSincosHelper = R"(namespace {
 
 template <class V, class U>  // V: double or a vector of doubles, U: the same-size uint64 vector
@@ -43,14 +46,12 @@ inline void sincos_reduced(const V& x, V* s, V* c) noexcept {
   const V z = r * r;
   const V z2 = z * z;
   const V z4 = z2 * z2;
-  const V ps = ((-0.16666666666666666 + 0.008333333333333333 * z) +
-                z2 * (-0.0001984126984126984 + 2.7557319223985893e-06 * z)) +
-               z4 * ((-2.505210838544172e-08 + 1.6059043836821613e-10 * z) +
-                     z2 * -7.647163731819816e-13);
-  const V pc = ((0.041666666666666664 - 0.001388888888888889 * z) +
-                z2 * (2.48015873015873e-05 - 2.755731922398589e-07 * z)) +
-               z4 * ((2.08767569878681e-09 - 1.1470745597729725e-11 * z) +
-                     z2 * 4.779477332387385e-14);
+  const V ps = ((-1.66666666666666324348e-01 + 8.33333333332248946124e-03 * z) +
+                z2 * (-1.98412698298579493134e-04 + 2.75573137070700676789e-06 * z)) +
+               z4 * (-2.50507602534068634195e-08 + 1.58969099521155010221e-10 * z);
+  const V pc = ((4.16666666666666019037e-02 - 1.38888888888741095749e-03 * z) +
+                z2 * (2.48015872894767294178e-05 - 2.75573143513906633035e-07 * z)) +
+               z4 * (2.08757232129817482790e-09 - 1.13596475577881948265e-11 * z);
   const V sp = r + (r * z) * ps;
   const V cp = (1.0 - 0.5 * z) + z2 * pc;
   // Quadrant k mod 4: swap sin/cos for odd k, then flip the sign bits: sin negative for
@@ -216,30 +217,59 @@ std::string batch_kernel(const Graph& g, const std::vector<Output>& tau_outs, in
 }
 
 // The kernels of inverse_dynamics_batch (written before it) and its body: with GCC/Clang, four
-// lanes (one AVX2 register in the x86-64-v3 clone, two SSE2 registers in the baseline one) and,
-// where CHESSARM_GENERATED_V4 is defined (the clones are on), eight lanes in an x86-64-v4
-// (AVX-512) variant chosen at run time by the CPU's features; the remainder state by state.
+// lanes (batch_lanes4: one AVX2 register in an x86-64-v3 variant, two SSE2 registers in the
+// baseline one) and, where CHESSARM_GENERATED_V4 is defined (the clones are on), eight lanes in
+// an x86-64-v4 (AVX-512) variant; the variant is chosen at run time by the CPU's features, the
+// remainder goes state by state. The x86-64-v3 and -v4 kernels are compiled with GCC's
+// pressure-aware scheduling before register allocation (-fschedule-insns -fsched-pressure as
+// a function attribute): it reorders the long straight-line body so fewer values wait in
+// registers, faster on four AVX2 and eight AVX-512 lanes (docs/arm_dynamics.md); on the SSE2
+// pairs of the baseline kernel it is 1.7x slower, so that one keeps the default schedule.
+// Explicit variants, not target_clones: clones cannot differ in their optimization options.
 void batch_function(const Graph& g, const std::vector<Output>& tau_outs, int dof, bool fast_trig,
-                    const std::string& clones_attr, GeneratedFunction& f) {
+                    bool simd_clones, GeneratedFunction& f) {
   std::string b;
   b += "  const auto count = static_cast<std::size_t>(n < 0 ? 0 : n);\n";
   b += "  constexpr auto kN = static_cast<std::size_t>(kDof);\n";
   b += "  std::size_t s = 0;\n";
   if (fast_trig) {
+    const std::string sig =
+        "(std::size_t count, const double* q, const double* qd, const double* qdd, double* tau)";
+    const std::string args = "(count, q, qd, qdd, tau)";
     f.prelude += "#if defined(__GNUC__)\n";
-    f.prelude += batch_kernel(g, tau_outs, dof, 4, clones_attr, "batch_lanes4");
-    f.prelude += "#if defined(CHESSARM_GENERATED_V4)\n";
-    f.prelude += batch_kernel(g, tau_outs, dof, 8, "__attribute__((target(\"arch=x86-64-v4\"))) ",
-                              "batch_lanes8");
-    f.prelude += "#endif\n#endif\n\n";
+    if (simd_clones) {
+      f.prelude += "#if defined(CHESSARM_GENERATED_V4)\n";
+      f.prelude += batch_kernel(g, tau_outs, dof, 4,
+                                "__attribute__((target(\"arch=x86-64-v3\"), "
+                                "optimize(\"schedule-insns\", \"sched-pressure\"))) ",
+                                "batch_lanes4_v3");
+      f.prelude += batch_kernel(g, tau_outs, dof, 8,
+                                "__attribute__((target(\"arch=x86-64-v4\"), "
+                                "optimize(\"schedule-insns\", \"sched-pressure\"))) ",
+                                "batch_lanes8");
+      f.prelude += "#endif\n";
+    }
+    f.prelude += batch_kernel(g, tau_outs, dof, 4, "", "batch_lanes4_base");
+    // The four-lane kernel of this CPU (a function of its own: the benchmark times it alone).
+    f.prelude += "std::size_t batch_lanes4" + sig + " noexcept {\n";
+    if (simd_clones) {
+      f.prelude += "#if defined(CHESSARM_GENERATED_V4)\n";
+      f.prelude += "  static const bool v3 = __builtin_cpu_supports(\"x86-64-v3\");\n";
+      f.prelude += "  if (v3) return batch_lanes4_v3" + args + ";\n";
+      f.prelude += "#endif\n";
+    }
+    f.prelude += "  return batch_lanes4_base" + args + ";\n}\n";
+    f.prelude += "#endif\n\n";
     b += "#if defined(__GNUC__)\n";
-    b += "#if defined(CHESSARM_GENERATED_V4)\n";
-    b += "  static const bool v4 = __builtin_cpu_supports(\"avx512f\") && "
-         "__builtin_cpu_supports(\"avx512dq\") &&\n"
-         "                         __builtin_cpu_supports(\"avx512bw\") && "
-         "__builtin_cpu_supports(\"avx512vl\");\n";
-    b += "  if (v4) s = batch_lanes8(count, q, qd, qdd, tau);\n";
-    b += "#endif\n";
+    if (simd_clones) {
+      b += "#if defined(CHESSARM_GENERATED_V4)\n";
+      b += "  static const bool v4 = __builtin_cpu_supports(\"avx512f\") && "
+           "__builtin_cpu_supports(\"avx512dq\") &&\n"
+           "                         __builtin_cpu_supports(\"avx512bw\") && "
+           "__builtin_cpu_supports(\"avx512vl\");\n";
+      b += "  if (v4) s = batch_lanes8(count, q, qd, qdd, tau);\n";
+      b += "#endif\n";
+    }
     b += "  s += batch_lanes4(count - s, q + s * kN, qd + s * kN, qdd + s * kN, tau + s * kN);\n";
     b += "#endif\n";
   }
@@ -454,9 +484,28 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
       for (const Sym& t : tau) r.push_back(t.id);
       return r;
     }());
-    batch_function(g, outputs("tau", tau), n, options.fast_trig,
-                   options.simd_clones ? "CHESSARM_GENERATED_CLONES " : "", f);
+    batch_function(g, outputs("tau", tau), n, options.fast_trig, options.simd_clones, f);
     f.no_clones = true;  // the dispatcher; its kernels carry the variants
+    code.functions.push_back(f);
+  }
+  {
+    // The trig every function here uses, callable on its own so tests can check it.
+    GeneratedFunction f;
+    f.name = "sincos";
+    f.declaration = "void sincos(int n, const double* x, double* s, double* c) noexcept";
+    f.doc =
+        "/// s[i] = sin x[i], c[i] = cos x[i] for n angles, computed as every function of this\n"
+        "/// file computes them (groups of four as in SIMD lanes, the rest one by one; |x| >= 1e5\n"
+        "/// and NaN by std::sin and std::cos). The cost below is per angle.\n";
+    f.ops.sin = 1;
+    f.ops.cos = 1;
+    f.body = "  const auto count = static_cast<std::size_t>(n < 0 ? 0 : n);\n  std::size_t i = 0;\n";
+    if (options.fast_trig) {
+      f.body += "  for (; i + 4 <= count; i += 4) batch_sincos<1>(x + i, s + i, c + i);\n";
+      f.body += "  for (; i < count; ++i) fused_sincos(x[i], &s[i], &c[i]);\n";
+    } else {
+      f.body += "  for (; i < count; ++i) {\n    s[i] = std::sin(x[i]);\n    c[i] = std::cos(x[i]);\n  }\n";
+    }
     code.functions.push_back(f);
   }
 
