@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -44,4 +45,39 @@ TEST_CASE("ArmLink: a planned joint motion with a large wrist rotation streams o
                                << worst_t << " of " << traj->duration());
   REQUIRE_MESSAGE(r.has_value(), (r ? "" : r.error().message));
   CHECK(r->final_error_rad < 0.01);
+}
+
+TEST_CASE("ArmLink: the simulated plant holds the piece from each grasp to its release") {
+  // The planner closes on grasp_diameter_m and releases at that plus 2 finger clearances
+  // (planner/src/transfer.hpp open_width); the emulator's plant must carry the piece between.
+  auto check = [](app::AppConfig cfg) {
+    cfg.arm.speed = 20.0;  // the servo's travel wait
+    std::ostringstream log;
+    auto link = app::ArmLink::open(cfg, cfg.planner.model, nullptr, log);
+    REQUIRE_MESSAGE(link.has_value(), (link ? "" : link.error().message));
+    const arm::driver::FirmwareEmulator* emu = (*link)->emulator();
+    REQUIRE(emu != nullptr);
+    CHECK_FALSE(emu->gripper_state().holding);
+    double widest = 0.0;
+    for (const auto& d : cfg.planner.board.pieces) widest = std::max(widest, d.grasp_diameter_m);
+    for (const auto& d : cfg.planner.board.pieces) {
+      CAPTURE(d.grasp_diameter_m);
+      REQUIRE((*link)->gripper(d.grasp_diameter_m, true));
+      CHECK(emu->gripper_state().holding);
+      const double release = std::min(cfg.planner.gripper.max_opening_m,
+                                      d.grasp_diameter_m + 2 * cfg.planner.finger_clearance_m);
+      if (release <= widest) continue;  // narrower than another piece's grasp (docs/arm_driver.md)
+      REQUIRE((*link)->gripper(release, false));
+      CHECK_FALSE(emu->gripper_state().holding);
+    }
+  };
+  SUBCASE("the default board: its widest grasp, the rook's 18 mm, at 22 deg") {
+    check(app::AppConfig::defaults());
+  }
+  SUBCASE("a wider king, 22 mm: the rule follows the configuration") {
+    app::AppConfig cfg = app::AppConfig::defaults();
+    auto& king = cfg.planner.board.pieces[static_cast<std::size_t>(board::PieceType::kKing)];
+    king.grasp_diameter_m = 0.022;
+    check(cfg);
+  }
 }

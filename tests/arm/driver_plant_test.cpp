@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "chessarm/arm/driver/gripper.hpp"
 #include "chessarm/arm/stepper.hpp"
 #include "driver_test_util.hpp"
 
@@ -24,8 +25,10 @@ using namespace std::chrono_literals;
 
 namespace {
 
-Rig plant_rig(Protocol protocol, const PlantOptions& plant, bool record_joint_samples = false) {
+Rig plant_rig(Protocol protocol, const PlantOptions& plant, bool record_joint_samples = false,
+              bool with_gripper = false) {
   EmulatorOptions eo = emulator_options(protocol, protocol == Protocol::kRos21 ? 3.0 : 20.0);
+  eo.with_gripper = with_gripper;
   eo.simulation_clock = true;
   eo.plant = plant;
   eo.record_joint_samples = record_joint_samples;
@@ -67,6 +70,12 @@ PlantReport measure_ros() {
   return rig.emu->plant_report();
 }
 
+// measure_ros() once for the test cases that compare with it (the jaws hold nothing).
+const PlantReport& base_report() {
+  static const PlantReport r = measure_ros();
+  return r;
+}
+
 }  // namespace
 
 TEST_CASE("Plant: a motion within the drives' torque reaches its target with no step lost") {
@@ -98,7 +107,7 @@ TEST_CASE("Plant: a motion within the drives' torque reaches its target with no 
 }
 
 TEST_CASE("Plant: weaker drives lose steps in whole cycles, the encoders show it, the driver stops") {
-  static const PlantReport base = measure_ros();  // once for both subcases
+  const PlantReport& base = base_report();
   const int j = peak_joint(base);
   const double peak = base.peak_load[static_cast<std::size_t>(j)];
   REQUIRE(peak > 0.05);
@@ -174,6 +183,34 @@ TEST_CASE("Plant: weaker drives lose steps in whole cycles, the encoders show it
   }
 }
 
+TEST_CASE("Plant: a piece held at the widest grasp loads the drives until the jaws open") {
+  // The rook's grasp of the default board (18 mm: 9 mm of jaw travel, SV0P22), the widest the
+  // planner commands: the plant counts the piece there (a 1 kg piece, so that J2 shows it).
+  PlantOptions po;
+  po.closed_payload = Payload::point(1.0, {0.0, 0.0, 0.0642});
+  Rig rig = plant_rig(Protocol::kRos21, po, false, true);
+  GripperDriver g;
+  auto c = g.connect(rig.emu->gripper_device_path(), {});
+  REQUIRE_MESSAGE(c, (c ? "" : c.error().message));
+  CHECK_FALSE(rig.emu->gripper_state().holding);  // nothing at power-on
+  REQUIRE(servo_command_deg(g.options(), 0.009) == 22);
+  REQUIRE(g.command(GripperCommand::width(0.009)));
+  CHECK(rig.emu->gripper_state().holding);
+  auto r = rig.arm->stream(heavy_move(), ar4_joint_limits(Ar4Model::kMk3), {});
+  REQUIRE_MESSAGE(r, (r ? "" : r.error().message));
+  const PlantReport held = rig.emu->plant_report();
+  const std::string held_text = text(held.peak_load);
+  CAPTURE(held_text);
+  const std::string base_text = text(base_report().peak_load);
+  CAPTURE(base_text);
+  CHECK(held.peak_load[1] > 1.5 * base_report().peak_load[1]);  // J2 lifts the piece
+  // A release opens the jaws at least 2 finger clearances (8 mm) wider: 13 mm, SV0P32 or 33.
+  REQUIRE(g.command(GripperCommand::width(0.013)));
+  CHECK_FALSE(rig.emu->gripper_state().holding);
+  REQUIRE(g.command(GripperCommand::close()));
+  CHECK(rig.emu->gripper_state().holding);
+}
+
 TEST_CASE("Plant: Annin firmware -- lost steps raise the EC collision flag, kCollision") {
   const Eigen::VectorXd goal = deg(0, 40, 25, 0, 0, 0);
   double peak = 0.0;
@@ -241,4 +278,7 @@ TEST_CASE("Plant: off, the weakest drives follow every step, bad options are nam
   b = {};
   b.payload.mass_kg = -2.0;
   refused(b, "emulator.plant.payload");
+  b = {};
+  b.holding_servo_deg = 200.0;
+  refused(b, "emulator.plant.holding_servo_deg = 200");
 }

@@ -224,7 +224,7 @@ double ulps(double a, double b) {
   return std::abs(a - b) / ulp;
 }
 
-TEST_CASE("Codegen: the generated sin/cos is within 3.5 ulp of std::sin/std::cos, libm's beyond 1e5") {
+TEST_CASE("Codegen: generated sin/cos within 3.5 ulp of std::sin/std::cos, libm's beyond 1e5") {
   // Stated bound: the reduction rounds r = x - k pi/2 once (half an ulp of r), the polynomials
   // add about one ulp, glibc's own error is up to 0.52 ulp: 2.93 ulp measured against glibc over
   // 2e6 angles per range (2.41 against the exact value), so 3.5 ulp.

@@ -130,9 +130,9 @@ struct SimSettings {
   /// steps"), keys sim.plant.{enabled, torque_scale, pull_in_rpm, gripper_kg}: weaker drives
   /// (torque_scale < 1) or a heavier gripper than the planner assumes make a motion lose steps
   /// in simulation; the gripper's mass stays at the plant's point, 23.5 mm beyond the flange.
-  /// No key for the held piece (closed_payload): the emulator counts it only while the servo
-  /// is below 15 deg, which the play loop's grasps (12-18 mm) reach only for a pawn. Only the
-  /// firmware emulator uses it: with a real arm (arm.serial) a value other than the default
+  /// No key for the held piece: the plant carries closed_payload from every grasp the planner
+  /// commands to its release (holding_servo_deg, set from planner.board by ArmLink::open). Only
+  /// the firmware emulator uses it: with a real arm (arm.serial) a value other than the default
   /// is refused.
   arm::driver::PlantOptions plant;
   static constexpr double kMaxPlantTorqueScale = 10.0;

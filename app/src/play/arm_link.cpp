@@ -76,6 +76,16 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
     // hand out its clock, and the driver accepts it only for that emulator's pty.
     eo.simulation_clock = true;
     eo.plant = config.sim.plant;
+    // The plant carries the held piece from a grasp to its release: from a servo command at
+    // or below the one the planner's widest grasp sends (it closes the jaws to the piece's
+    // grasp_diameter_m, planner/src/transfer.cpp; gripper() below sends one jaw's travel), so
+    // every grasp counts and every release (grasp + 2 finger clearances) does not.
+    double widest_grasp_m = 0.0;
+    for (const auto& d : config.planner.board.pieces) {
+      widest_grasp_m = std::max(widest_grasp_m, d.grasp_diameter_m);
+    }
+    eo.plant.holding_servo_deg =
+        drv::servo_command_deg(drv::GripperOptions{}, 0.5 * widest_grasp_m);
     // A physical world's fingers follow the arm's true joints (sim::World::move_arm).
     eo.record_joint_samples = world != nullptr && world->physical();
     link->emulator_ = std::make_unique<drv::FirmwareEmulator>(eo);
@@ -110,7 +120,7 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
       << " " << link->driver_->firmware().model << "\n";
   if (!gripper_device.empty()) {
     auto g = std::make_unique<drv::GripperDriver>();
-    drv::GripperOptions go;
+    drv::GripperOptions go;  // the geometry holding_servo_deg above was computed with
     if (link->emulator_) go.simulation_clock = link->emulator_->simulation_clock();
     if (auto s = g->connect(gripper_device, go); !s) {
       return fail(s.error().code, "gripper on " + gripper_device + ": " + s.error().message);

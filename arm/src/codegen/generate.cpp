@@ -499,12 +499,14 @@ GeneratedCode generate(const detail::DynParams& P, const GenerateOptions& option
         "/// and NaN by std::sin and std::cos). The cost below is per angle.\n";
     f.ops.sin = 1;
     f.ops.cos = 1;
-    f.body = "  const auto count = static_cast<std::size_t>(n < 0 ? 0 : n);\n  std::size_t i = 0;\n";
+    f.body = "  const auto count = static_cast<std::size_t>(n < 0 ? 0 : n);\n";
+    f.body += "  std::size_t i = 0;\n";
     if (options.fast_trig) {
       f.body += "  for (; i + 4 <= count; i += 4) batch_sincos<1>(x + i, s + i, c + i);\n";
       f.body += "  for (; i < count; ++i) fused_sincos(x[i], &s[i], &c[i]);\n";
     } else {
-      f.body += "  for (; i < count; ++i) {\n    s[i] = std::sin(x[i]);\n    c[i] = std::cos(x[i]);\n  }\n";
+      f.body += "  for (; i < count; ++i) {\n";
+      f.body += "    s[i] = std::sin(x[i]);\n    c[i] = std::cos(x[i]);\n  }\n";
     }
     code.functions.push_back(f);
   }

@@ -115,7 +115,7 @@ void FirmwareEmulator::Impl::step(double h) {
     }
   }
   // The steps moved the counters; the plant decides which rotors followed them.
-  plant.step(sim_t, h, joints, cmd0, phys0, gripper.output8 || gripper.servo_deg < 15.0);
+  plant.step(sim_t, h, joints, cmd0, phys0, gripper.holding);
 }
 
 // AccelStepper-like motion with the firmware's acceleration (AccelStepper::run: ramp up to

@@ -68,6 +68,11 @@ StepperPlant::StepperPlant(const EmulatorOptions& o, const Ar4Params& p)
                                 std::to_string(options_.pull_in_rpm) +
                                 ": must be a finite number > 0 [rpm]");
   }
+  if (!(options_.holding_servo_deg >= 0.0 && options_.holding_servo_deg <= 180.0)) {
+    throw std::invalid_argument("emulator.plant.holding_servo_deg = " +
+                                std::to_string(options_.holding_servo_deg) +
+                                ": must be in [0, 180] deg (the servo's range)");
+  }
   check_payload(options_.payload, "payload");
   check_payload(options_.closed_payload, "closed_payload");
   switch (o.model) {

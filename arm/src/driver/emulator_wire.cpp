@@ -287,6 +287,7 @@ void FirmwareEmulator::Impl::nano_line(const std::string& line) {
     double deg = 0;
     if (p == std::string::npos || !wire::parse_number(line.substr(p + 1), deg)) return;
     gripper.servo_deg = std::clamp(std::trunc(deg), 0.0, 180.0);  // servo.write(int)
+    gripper.holding = gripper.servo_deg <= options.plant.holding_servo_deg;
     gripper_event(false);
     raw_write(nano, ros ? "Done\r\n" : "Servo Done");
   } else if (f == "SP" && ros) {
@@ -298,6 +299,7 @@ void FirmwareEmulator::Impl::nano_line(const std::string& line) {
     if (rest.size() < 2 || rest[0] != 'X' || !wire::parse_number(rest.substr(1), pin)) return;
     if (static_cast<int>(pin) == 8) {
       gripper.output8 = (f == "ON");
+      gripper.holding = gripper.output8;
       gripper_event(true);
     }
     raw_write(nano, "Done" + eol);
@@ -309,7 +311,7 @@ void FirmwareEmulator::Impl::gripper_event(bool pneumatic) {
   e.sim_time_s = sim_t;
   e.servo_deg = gripper.servo_deg;
   e.pneumatic = pneumatic;
-  e.closed = pneumatic ? gripper.output8 : gripper.servo_deg < 15.0;
+  e.closed = gripper.holding;
   e.q = true_q();
   if (events.size() < 100000) events.push_back(e);
   if (event_callback) pending_callbacks.push_back(e);  // run after the lock is released

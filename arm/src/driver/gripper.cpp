@@ -50,9 +50,17 @@ Status<DriverError> GripperDriver::connect(const std::string& device, const Grip
   return {};
 }
 
+double servo_angle_deg(const GripperOptions& options, double width_m) {
+  const double u = std::clamp(width_m / options.max_width_m, 0.0, 1.0);
+  return options.closed_angle_deg + u * (options.open_angle_deg - options.closed_angle_deg);
+}
+
+int servo_command_deg(const GripperOptions& options, double width_m) {
+  return static_cast<int>(std::lround(servo_angle_deg(options, width_m)));
+}
+
 double GripperDriver::width_to_angle_deg(double width_m) const {
-  const double u = std::clamp(width_m / options_.max_width_m, 0.0, 1.0);
-  return options_.closed_angle_deg + u * (options_.open_angle_deg - options_.closed_angle_deg);
+  return servo_angle_deg(options_, width_m);
 }
 
 Status<DriverError> GripperDriver::expect_done(const std::string& sent) {
@@ -95,7 +103,7 @@ Status<DriverError> GripperDriver::command(const GripperCommand& cmd) {
         w = cmd.width_m;
         break;
     }
-    line = wire::format("SV0P%d\n", static_cast<int>(std::lround(width_to_angle_deg(w))));
+    line = wire::format("SV0P%d\n", servo_command_deg(options_, w));
   }
   transport_.flush_input();
   if (auto s = transport_.write(line); !s) return s;

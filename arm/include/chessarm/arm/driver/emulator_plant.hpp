@@ -18,8 +18,17 @@ struct PlantOptions {
   /// Always on the flange (flange frame E): the AR4 gripper, 0.10 kg with its centre 23.5 mm
   /// beyond the flange (research/ar4.md §2.1, as the planner's torque check).
   Payload payload = Payload::point(0.10, {0.0, 0.0, 0.0235});
-  /// Added while the gripper is closed (a held piece): 0.06 kg at the fingertips, 64.2 mm.
+  /// Added while the gripper holds a piece: 0.06 kg at the fingertips, 64.2 mm.
   Payload closed_payload = Payload::point(0.06, {0.0, 0.0, 0.0642});
+  /// The gripper holds a piece (closed_payload counts) from a servo command to this angle or
+  /// less [deg, 0..180] until the next command to a wider one (pneumatic: while output 8 is
+  /// on); at power-on it holds nothing. Default 22: the angle the driver commands for the
+  /// widest grasp of the default board (the rook, 18 mm: 9 mm of each jaw's 14 mm at 35 deg
+  /// = 22.5 deg, sent as SV0P22: 9/14 x 35 rounds down in doubles). `chessarm play` sets it
+  /// from its board and gripper (ArmLink::open, app/src/play/arm_link.cpp), so every grasp
+  /// the planner commands counts and every release (at least 2 x planner.finger_clearance_m
+  /// wider) does not.
+  double holding_servo_deg = 22.0;
   /// Multiplies every motor's pull-out torque, > 0: below 1 a weaker drive (lower supply
   /// voltage or driver current); tests make a motion too heavy with it.
   double torque_scale = 1.0;

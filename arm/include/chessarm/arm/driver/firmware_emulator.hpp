@@ -100,7 +100,7 @@ struct JointSample {
 /// A gripper action the simulated world can react to (attach a piece when closing).
 struct GripperEvent {
   double sim_time_s = 0.0;
-  bool closed = false;        ///< servo at/below half travel, or pneumatic output on
+  bool closed = false;        ///< the jaws hold a piece now (GripperState::holding)
   double servo_deg = 0.0;
   bool pneumatic = false;     ///< from ONX8/OFX8 rather than SV0P
   Eigen::VectorXd q;          ///< true arm joints when it happened [rad]
@@ -109,6 +109,9 @@ struct GripperEvent {
 struct GripperState {
   double servo_deg = 30.0;    ///< ROS Nano boots at 30 deg, official at 20 deg
   bool output8 = false;       ///< pneumatic valve (ONX8 = on = closed)
+  /// The jaws hold a piece: the last command closed them to PlantOptions::holding_servo_deg or
+  /// less (or switched output 8 on); false at power-on.
+  bool holding = false;
 };
 
 /// The emulated boards. Thread-safe accessors; the serving thread starts in the constructor.

@@ -40,6 +40,11 @@ struct GripperOptions {
   std::chrono::milliseconds sim_reply_backstop{5000};  ///< [ms, > 0]
 };
 
+/// Servo angle for a jaw width [deg] (width clamped to [0, max_width_m]), and the whole
+/// degrees `SV0P` sends for it (rounded to nearest).
+double servo_angle_deg(const GripperOptions& options, double width_m);
+int servo_command_deg(const GripperOptions& options, double width_m);
+
 /// What to do with the gripper.
 struct GripperCommand {
   enum class Action { kOpen, kClose, kWidth };
