@@ -239,8 +239,8 @@ TEST_CASE("Codegen: generated sin/cos within 3.5 ulp of std::sin/std::cos, libm'
   // Near multiples of pi/2, where r is small and a short reduction would lose its digits.
   std::uniform_int_distribution<long> K(-63000, 63000);
   for (int i = 0; i < 4000; ++i) {
-    double v = static_cast<double>(static_cast<long double>(K(rng)) *
-                                   1.5707963267948966192313216916397514L);
+    auto v = static_cast<double>(static_cast<long double>(K(rng)) *
+                                 1.5707963267948966192313216916397514L);
     for (int d = 0; d < 3; ++d, v = std::nextafter(v, 1e6)) x.push_back(v);
   }
   x.push_back(0.0);
