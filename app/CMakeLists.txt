@@ -22,6 +22,7 @@ add_library(chessarm_app STATIC
   src/commands/vision_location.cpp
   src/commands/vision_reference.cpp
   src/commands/vision_accuracy.cpp
+  src/commands/vision_types.cpp
   src/commands/vision_accuracy_real.cpp
   src/commands/replay.cpp
   src/commands/engine.cpp

@@ -22,6 +22,9 @@ chessarm_add_module(vision
     src/squares.cpp
     src/square_colour.cpp
     src/lying.cpp
+    src/piece_types.cpp
+    src/real_types.cpp
+    src/home_rank_sweep.cpp
     src/stability.cpp
     src/move_inference.cpp
     src/game_reader.cpp

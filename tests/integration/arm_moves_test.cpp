@@ -145,8 +145,12 @@ TEST_CASE("Play: the arm plays en passant, a capture, both castlings and a promo
     // planner plans one transfer.
     const Game g{"rbbqnnkr/pppppppp/8/8/8/8/PPPPPPPP/RBBQNNKR w KQkq - 0 1", "white",
                  {"f1g3", "f8g6", "g1h1", "g8h8"}};
-    const Played p = play("arm_chess960", g, {"--chess960"});
+    // The person sets b1's bishop and e1's knight up on each other's squares first: the start-up
+    // check refuses the order and the simulated person fixes it.
+    const Played p = play("arm_chess960", g, {"--chess960", "--inject", "setup-swap@1"});
     check_game(p, g, chessarm::board::Variant::kChess960);
+    CHECK(p.run.out.find("does not show the start position (pieces in another order: b1 expected "
+                         "B seen N, e1 expected N seen B)") != std::string::npos);
     REQUIRE(p.journal.size() == 4);
     CHECK(p.journal[2].at("san") == "O-O");
     CHECK(p.journal[3].at("san") == "O-O");

@@ -211,11 +211,17 @@ TEST_CASE("Play: engine crash, serial garble, a covered tag and a knocked-over p
   check_record(d / "game");
 }
 
-TEST_CASE("Play: a piece tipped over on its own square is reported lying and fixed before the game goes on") {
+TEST_CASE("Play: a start set up with two pieces swapped, then a piece tipped over on its own square, are reported and fixed before the game goes on") {
   const fs::path d = scratch("tip");
-  const Run r = run(game_args(d, {"--max-plies", "3", "--inject", "tip@2"}), d / "log.txt");
+  const Run r = run(game_args(d, {"--max-plies", "3", "--inject", "setup-swap@1", "--inject",
+                                  "tip@2"}),
+                    d / "log.txt");
   INFO(r.output);
   REQUIRE(r.exit_code == 5);  // the ply limit, after 3 plies
+  // The simulated person set b1's knight and c1's bishop on each other's squares: every square
+  // holds the right colour, the camera sees the order of the pieces (vision/piece_types.hpp).
+  CHECK(r.output.find("board: does not show the start position (pieces in another order: b1 "
+                      "expected N seen B, c1 expected B seen N); please fix it") != std::string::npos);
   // The arm's piece lies with its middle on its target square: every square reads as expected,
   // only the lying cue tells.
   CHECK(r.output.find("does not show the position after") != std::string::npos);

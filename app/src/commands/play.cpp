@@ -47,7 +47,8 @@ int run_play(const Args& args) {
       .option("max-plies", "N", "stop after this many plies")
       .option("show", "DIR", "write per-ply images (camera view, arm path, joint plot)")
       .repeated("inject", "KIND@PLY", "inject a fault (tests, soak): engine-crash, engine-hang, "
-                                     "garble, drop, disconnect, estop, cover-tag, knock, hand, tip")
+                                     "garble, drop, disconnect, estop, cover-tag, knock, hand, tip, "
+                                     "loose, setup-swap (@1)")
       .positional("GAME_DIR", "with --resume: the game folder", false)
       .flag("resume", "continue the game in --game-dir (or GAME_DIR) after a crash")
       .flag("confirm", "ask the person to confirm each move read by the camera")

@@ -381,6 +381,9 @@ int run_move(const Args& args) {
 
 }  // namespace
 
+// vision types (vision_types.cpp).
+int run_vision_types(const Args& args);
+
 int run_vision(const Args& args) {
   static const char* kUsage =
       "usage: chessarm vision locate|squares|move|accuracy ... (each takes --help)\n"
@@ -390,7 +393,8 @@ int run_vision(const Args& args) {
       "         [--reference IMG --reference-fen FEN [--reference-corners ...]] [--json]\n"
       "  move BEFORE AFTER --fen FEN [--corners ... | --grid] [--classifier set|renderer]\n"
       "         [--reference IMG --reference-fen FEN] [--promotion q|r|b|n] [--json]\n"
-      "  accuracy [--seeds 7,11,2027] [--games 10,10,20] [--plies 20] [--json]\n";
+      "  accuracy [--seeds 7,11,2027] [--games 10,10,20] [--plies 20] [--json]\n"
+      "  types [--starts 20] [--seed 1] [--play-view] [--margin M] | --real DIR\n";
   if (args.empty() || args[0] == "--help" || args[0] == "-h") {
     std::fputs(kUsage, args.empty() ? stderr : stdout);
     return args.empty() ? 2 : 0;
@@ -400,7 +404,8 @@ int run_vision(const Args& args) {
   if (args[0] == "squares") return run_squares(rest);
   if (args[0] == "move") return run_move(rest);
   if (args[0] == "accuracy") return run_vision_accuracy(rest);
-  std::fprintf(stderr, "error: vision: unknown action '%s' (locate, squares, move or accuracy)\n",
+  if (args[0] == "types") return run_vision_types(rest);
+  std::fprintf(stderr, "error: vision: unknown action '%s' (locate, squares, move, accuracy or types)\n",
                args[0].c_str());
   return 2;
 }

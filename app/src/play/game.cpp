@@ -13,7 +13,8 @@ namespace {
 
 const char* kFaultKinds[] = {"engine-crash", "engine-hang", "garble", "drop",
                              "disconnect",   "estop",       "cover-tag", "knock",
-                             "hand",         "tip",         "loose"};
+                             "hand",         "tip",         "loose",
+                             "setup-swap"};
 
 /// Turns until a result or the ply limit.
 int loop(PlayContext& c) {

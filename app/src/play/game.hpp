@@ -21,7 +21,8 @@ namespace chessarm::app {
 /// A fault for tests and the soak: `kind@ply`, ply 1-based (the ply being played when it
 /// strikes). Kinds: engine-crash, engine-hang, garble, drop, disconnect, estop, cover-tag,
 /// knock, hand, tip, loose (the gripper's force limit halved for the arm's move; the physical
-/// world only: sim.physics.enabled).
+/// world only: sim.physics.enabled), setup-swap (@1: the simulated person sets the start up with
+/// White's first knight and first bishop swapped; the start-up check refuses it).
 struct InjectedFault {
   std::string kind;
   int ply = 1;

@@ -2,6 +2,7 @@
 // simulated world's scripted events.
 #include <ostream>
 
+#include "chessarm/vision/piece_types.hpp"
 #include "chessarm/vision/squares.hpp"
 #include "play/steps.hpp"
 
@@ -27,6 +28,17 @@ bool person_confirms_board(PlayContext& c, const board::Position& position,
   }
   std::string line;
   return std::getline(c.console.in, line) && !line.empty() && (line[0] == 'y' || line[0] == 'Y');
+}
+
+/// Before the first move, on the simulated camera with tags: the order of the pieces on both
+/// home ranks ("" when it is the expected one; vision/piece_types.hpp). A real set's pieces are
+/// not the renderer's solids, so a real camera checks the colours only (docs/play.md).
+std::string home_rank_diff(const PlayContext& c, const board::Position& position,
+                           const Sighting& view) {
+  if (!c.game.moves().empty() || !c.sim_camera() || c.eyes->tagless()) return {};
+  const auto check = vision::check_home_ranks(view.image, c.camera_model, view.pose.X_CB,
+                                              c.pcfg.board, position);
+  return check.ok() ? std::string() : "pieces in another order: " + check.differences();
 }
 
 /// The view shows `position`: it becomes the reference the next move is read against.
@@ -100,6 +112,7 @@ void await_position(PlayContext& c, const board::Position& position, Sighting vi
           diff += (diff.empty() ? "piece lying on " : ", ") + l.square.to_string();
         }
       }
+      if (diff.empty()) diff = home_rank_diff(c, position, view);
       if (diff.empty()) {
         accept_view(c, position, view);
         return;

@@ -115,7 +115,8 @@ void open_record(PlayContext& c) {
     const auto n = start.chess960_number();
     c.say("Chess960", n ? ": start position " + std::to_string(*n) : std::string(),
           ", white's back rank ", rank,
-          " (the camera checks which squares hold which colour, not the piece types)");
+          c.sim_camera() ? " (the camera checks it)"
+                         : " (the camera checks which squares hold which colour, not the order)");
   }
   c.game = board::Game(start);
   GameSetup setup;
@@ -137,6 +138,26 @@ void open_record(PlayContext& c) {
   }
 }
 
+/// --inject setup-swap@1: `start` as the simulated person sets it up by mistake, White's first
+/// knight and first bishop (by file) on each other's squares; `start` when rank 1 lacks either.
+Position setup_swapped(const Position& start) {
+  std::optional<board::Square> knight, bishop;
+  for (int f = 7; f >= 0; --f) {
+    const board::Square s = board::Square::at(f, 0);
+    const auto p = start.piece_on(s);
+    if (p && p->color == Color::kWhite && p->type == board::PieceType::kKnight) knight = s;
+    if (p && p->color == Color::kWhite && p->type == board::PieceType::kBishop) bishop = s;
+  }
+  if (!knight || !bishop) return start;
+  std::string fen = start.to_fen();
+  const std::size_t rank1 = fen.rfind('/', fen.find(' ')) + 1;
+  if (fen.substr(rank1, 8).find_first_of("12345678 ") != std::string::npos) return start;
+  std::swap(fen[rank1 + static_cast<std::size_t>(knight->file())],
+            fen[rank1 + static_cast<std::size_t>(bishop->file())]);
+  auto p = Position::from_fen(fen, start.variant());
+  return p ? *p : start;
+}
+
 /// The simulated world (true X_RB: sim.board_offset off the nominal pose), before anything
 /// looks at it, with the tray and reserve as the record left them. The program itself knows
 /// only the nominal c.pcfg.X_RB until the camera has measured the board.
@@ -144,6 +165,11 @@ void build_world(PlayContext& c) {
   c.world = std::make_unique<sim::World>(c.pcfg.board, sim_board_pose_true(c.cfg), c.pcfg.model,
                                          c.cfg.sim.seed, sim_physics_config(c.cfg));
   c.world->reset(c.game.position());
+  if (c.fault_at("setup-swap", 1) && c.game.moves().empty()) {
+    c.world->reset(setup_swapped(c.game.position()));
+    c.bus.emit(Fault{1, "injected", "setup-swap",
+                     "the person sets up White's first knight and first bishop swapped"});
+  }
   const board::BoardGeometry& b = c.pcfg.board;
   for (std::size_t i = 0; i < c.pcfg.tray_occupancy.size(); ++i) {
     if (c.pcfg.tray_occupancy[i]) {
