@@ -1,7 +1,8 @@
 // Piece types on real photographs (real_types.hpp): a per-type model learned from Raspberry
 // Turk positions 0-31, measured on positions 32-63 (other arrangements of the same set, every
-// piece on other squares). The floors asserted here are the measured figures
-// (docs/vision_perception.md "Piece types at start-up"), not a target.
+// piece on other squares). It does not read types (about 52 % per square, pawns being 47 % of
+// the squares): the test pins the split and the measured figure (docs/vision_perception.md
+// "Piece types at start-up"), so a change of it is seen.
 #include <doctest/doctest.h>
 
 #include <cstdio>
@@ -31,6 +32,8 @@ TEST_CASE("Real types: Raspberry Turk, learned on positions 0-31, read on 32-63"
               r.orders_accepted, r.orders, r.swaps_refused, r.swaps, r.refused_by_kind[0],
               r.swaps_by_kind[0], r.refused_by_kind[1], r.swaps_by_kind[1], r.refused_by_kind[2],
               r.swaps_by_kind[2]);
-  CHECK(r.test_images == 160);
-  CHECK(r.right > 0);
+  CHECK(r.test_images == 128);
+  CHECK(r.train_squares == 6256);
+  CHECK(r.test_squares == 4352);
+  CHECK(r.right >= 2200);  // measured 2278 of 4352
 }

@@ -89,7 +89,7 @@ HomeRankSweepReport run_home_rank_sweep(const HomeRankSweepOptions& o) {
       report.right_accepted += c->ok() ? 1 : 0;
       for (const auto& r : c->ranks) {
         report.max_right_margin = std::max(report.max_right_margin, r.relative_margin());
-        report.margins.push_back({-1, r.relative_margin()});
+        report.margins.emplace_back(-1, r.relative_margin());
       }
       if (!c->ok()) report.failures.push_back(name + " set up right: refused (" + c->differences() + ")");
     }
@@ -112,7 +112,7 @@ HomeRankSweepReport run_home_rank_sweep(const HomeRankSweepOptions& o) {
         if (r.color == colour) margin = r.relative_margin();
       }
       report.min_swapped_margin = std::min(report.min_swapped_margin, margin);
-      report.margins.push_back({static_cast<int>(kind), margin});
+      report.margins.emplace_back(static_cast<int>(kind), margin);
       if (c->ok()) {
         report.failures.push_back(what + ": accepted (margin " + std::to_string(margin) + ")");
         continue;

@@ -119,6 +119,7 @@ Shading fit_shading(const std::vector<std::pair<Eigen::Vector3d, double>>& sampl
     s.a = p[0];
     s.b = p.tail<3>();
     std::vector<double> res;
+    res.reserve(samples.size());
     for (const auto& [n, y] : samples) res.push_back(std::abs(y - s.predict(n)));
     std::vector<double> sorted = res;
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());

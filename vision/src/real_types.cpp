@@ -45,14 +45,14 @@ cv::Mat window(const cv::Mat& bgr, int file, int rank) {
   return w;
 }
 
-// The piece's pixels: saturated (the set's pieces are orange and green, the board white and
-// black), the connected part nearest the window's centre.
+// The piece's pixels: strongly saturated (the set's pieces are orange and green; its light
+// squares are cream, saturation up to ~0.5), the connected part nearest the window's centre.
 cv::Mat piece_mask(const cv::Mat& hsv) {
   std::vector<cv::Mat> ch;
   cv::split(hsv, ch);
   cv::Mat s;
   ch[1].convertTo(s, CV_32F, 1 / 255.0);
-  cv::Mat soft = cv::min(cv::max((s - 0.25) / 0.2, 0.0), 1.0);
+  cv::Mat soft = cv::min(cv::max((s - 0.55) / 0.15, 0.0), 1.0);
   cv::Mat hard = soft > 0.5, labels;
   const int n = cv::connectedComponents(hard, labels, 8, CV_32S);
   int best = -1;
@@ -91,7 +91,7 @@ cv::Mat features(const cv::Mat& bgr, int file, int rank) {
   cv::Mat gx, gy;
   cv::Sobel(v, gx, CV_32F, 1, 0);
   cv::Sobel(v, gy, CV_32F, 0, 1);
-  float* h = row.ptr<float>(0) + 2 * kSmall * kSmall;
+  float* h = row.ptr<float>(0) + static_cast<std::ptrdiff_t>(2 * kSmall * kSmall);
   const int cell = kWindow / kCells;
   for (int y = 0; y < kWindow; ++y) {
     for (int x = 0; x < kWindow; ++x) {

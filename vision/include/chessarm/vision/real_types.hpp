@@ -5,13 +5,16 @@
 /// (`fit_arrangement` on the model's per-square costs). Used by `chessarm vision types --real`
 /// and tests/vision/real_types_test.cpp; docs/vision_perception.md "Piece types at start-up".
 ///
-/// Features of an occupied square (pre-warped top-down image, square k x k px): a window of 2 x 2
-/// squares around the square centre, turned so that the direction away from the image centre
-/// (where a piece leans in an overhead view) points up, in HSV; the saturation (the set's pieces
-/// are orange and green on a white/black board) and value downscaled to 16 x 16, and 4 x 4
-/// cells of 8 gradient-orientation bins of the saturation; PCA to 40 dimensions fitted on the
-/// training photos; k nearest neighbours (k = 15) of the training squares' features. A square's
-/// cost for type t is -log((votes for t + 0.5) / (k + 3)).
+/// Features of an occupied square (pre-warped top-down image): a window of 1.6 x 1.6 squares
+/// turned so that the direction away from the image centre (where a piece leans in an overhead
+/// view) points up and moved that way by a quarter square; the piece's pixels (saturation above
+/// ~0.55: the set's pieces are orange and green, its board cream and black), the connected blob
+/// nearest the centre, downscaled to 12 x 12, its brightness likewise, 4 x 4 cells of 8
+/// gradient-orientation bins of the brightness, the blob's area and extents; PCA to 40
+/// dimensions fitted on the training photos; k nearest neighbours (k = 15) of the training
+/// squares. A square's cost for type t is -log((votes for t + 0.5) / (k + 3)).
+/// Measured: it does not read types (docs/vision_perception.md); it is the measurement, not a
+/// reader the play loop uses.
 
 #include <array>
 #include <string>
