@@ -147,16 +147,22 @@ TEST_CASE("Injected faults: KIND@PLY parsed, struck only at that ply, bad text n
   CHECK_THROWS_WITH_AS(parse_injected_fault("drop@2x"),
                        "--inject 'drop@2x': PLY must be a number >= 1", std::invalid_argument);
   CHECK(parse_injected_fault("loose@4").kind == "loose");
+  CHECK(parse_injected_fault("fling@2").kind == "fling");
 }
 
-TEST_CASE("Injected faults: loose without the physical world is refused before anything starts") {
-  PlayOptions o;
-  o.faults = {parse_injected_fault("loose@4")};
-  std::ostringstream out, err;
-  std::istringstream in;
-  CHECK(play(o, out, err, in) == kPlayBadInput);
-  CHECK(err.str() == "error: --inject loose@4: needs the simulated arm on the physical world "
-                     "(sim.physics.enabled: true)\n");
+TEST_CASE("Injected faults: loose and fling without the physical world are refused before anything starts") {
+  for (const char* f : {"loose@4", "fling@2"}) {
+    CAPTURE(f);
+    PlayOptions o;
+    o.config.sim.physics_enabled = false;
+    o.faults = {parse_injected_fault(f)};
+    std::ostringstream out, err;
+    std::istringstream in;
+    CHECK(play(o, out, err, in) == kPlayBadInput);
+    CHECK(err.str() == std::string("error: --inject ") + f +
+                           ": needs the simulated arm on the physical world "
+                           "(sim.physics.enabled: true)\n");
+  }
 }
 
 TEST_CASE("Play context: say() prints its parts as an ostream would, as one Note") {

@@ -222,6 +222,30 @@ TEST_CASE("Ros21: streamed trajectory ends at the plan, >= 100 Hz, one write per
   CHECK(jp == r->cycles + 1);  // + the start check
 }
 
+TEST_CASE("Ros21: a firmware ramping at 4x JOINT_MAX_ACCEL follows a trajectory at 4x the acceleration limits, the normal one falls behind") {
+  JointLimits fast = ar4_joint_limits(Ar4Model::kMk3);
+  fast.acceleration *= 4.0;
+  const JointTrajectory traj =
+      make_point_to_point(Eigen::VectorXd::Zero(6), deg(20, -10, 15, 0, 0, 0), fast, 0.8);
+  auto run = [&](double scale) {
+    Status<DriverError> s;
+    Rig rig = make_rig(ros(2.0), &s);
+    REQUIRE(s);
+    rig.emu->set_accel_scale(scale);
+    StreamOptions so;
+    so.firmware_accel_scale = scale;
+    return rig.arm->stream(traj, fast, so);
+  };
+  const auto flung = run(4.0);
+  REQUIRE_MESSAGE(flung, (flung ? std::string() : flung.error().message));
+  CHECK(flung->max_tracking_error_rad < 1.5 * kDeg);
+  // At 30 deg/s^2 the firmware lags the 120 deg/s^2 ramps beyond the 3 deg tolerance.
+  const auto normal = run(1.0);
+  REQUIRE_FALSE(normal);
+  CHECK(normal.error().code == DriverErrorCode::kTrackingError);
+  CHECK_THROWS_AS(make_rig(ros(2.0)).emu->set_accel_scale(0.0), std::invalid_argument);
+}
+
 TEST_CASE("Ros21: limit-violating trajectories are refused before any byte is sent") {
   Rig rig = connected_rig(ros(4.0));
   const JointLimits limits = ar4_joint_limits(Ar4Model::kMk3);

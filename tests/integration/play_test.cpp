@@ -468,15 +468,17 @@ TEST_SUITE("slow") {
 // it. Every grasp, carry and release is decided by friction under the servo's force limit and
 // the fingers following the emulator's true joints; the camera sees where physics put the
 // pieces. Faults: knock and tip push the arm's piece (a blow at 0.7 of its height, a nudge at
-// its top) and physics lets it fall; loose halves the servo's force for one move. The
-// post-move check through the camera must find the two fallen pieces and nothing else; the
-// journal has what physics measured; the arm's queen mates as in the rule world.
+// its top) and physics lets it fall; loose halves the servo's force for one move; fling plays
+// the mating move at 4x the joints' acceleration limits. The post-move check through the
+// camera must find the two fallen pieces and nothing else; the journal has what physics
+// measured; the arm's queen mates as in the rule world.
 TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each carry is journalled, the arm mates") {
   const fs::path d = scratch("physics_faults");
   std::ofstream(d / "physics.yaml") << "sim:\n  physics:\n    enabled: true\n";
   const Run r = run(game_args(d, {"--max-plies", "40", "--fen", kShortGameFen, "--config",
                                   (d / "physics.yaml").string(), "--inject", "knock@2",
-                                  "--inject", "tip@4", "--inject", "loose@6"}),
+                                  "--inject", "tip@4", "--inject", "loose@6", "--inject",
+                                  "fling@8"}),
                     d / "log.txt");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -502,8 +504,9 @@ TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each ca
     CHECK(ply[p]["diagnostics"]["fault"] == (p == 2 ? "knock" : "tip"));
     CHECK_FALSE(ply[p]["diagnostics"].value("board_fixes", nlohmann::json::array()).empty());
   }
-  // Every arm ply carried a piece held at the servo's force, none dropped or slipped out of
-  // the jaws; loose (ply 6) at half of the force.
+  // Every arm ply carried a piece held at the servo's force, none dropped or slipped in the
+  // jaws by more than the soak allows (2 mm; the flung queen of ply 8 by at most 5 mm: it
+  // slipped 1.35 mm, docs/sim_physics.md "Limits"); loose (ply 6) at half of the force.
   auto peak = [&](int p) {
     const auto& carries = ply[p]["sim_truth"]["carries"];
     REQUIRE(carries.is_array());
@@ -511,9 +514,7 @@ TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each ca
     double f = 0;
     for (const auto& c : carries) {
       CHECK_FALSE(c["dropped"].get<bool>());
-      // A held piece creeps in the jaws by up to a few millimetres over a carry
-      // (docs/sim_physics.md "Measured"); slipping out of the grip is far more.
-      CHECK(c["slip_m"].get<double>() < 0.005);
+      CHECK(c["slip_m"].get<double>() < (p == 8 ? 0.005 : 0.002));
       f = std::max(f, c["peak_contact_force_n"].get<double>());
     }
     return f;
@@ -524,7 +525,23 @@ TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each ca
   CHECK(ply[6]["diagnostics"]["fault"] == "loose");
   CHECK(held > 10.0);
   CHECK(loose < 0.7 * held);
-  // No fault at ply 8: the arm's own motion displaced nothing it did not carry.
+  // Fling at ply 8: its plan accelerates the joints beyond the normal limit (the firmware's
+  // 30 deg/s^2) and within 4x it; the grip held (above), nothing else was displaced.
+  CHECK(ply[8]["diagnostics"]["fault"] == "fling");
+  double qdd_max = 0;
+  for (const auto& e : fs::directory_iterator(d / "game" / "motions")) {
+    const auto m = nlohmann::json::parse(slurp(e.path()));
+    if (m["kind"] != "move" || m["ply"] != 8) continue;
+    for (const auto& s : m["steps"]) {
+      if (s["kind"] != "motion") continue;
+      for (const auto& p : s["points"]) {  // [t, q x6, qd x6, qdd x6]
+        for (std::size_t i = 13; i < 19; ++i) qdd_max = std::max(qdd_max, std::abs(p[i].get<double>()));
+      }
+    }
+  }
+  const double limit = 30.0 * 3.14159265358979 / 180.0;
+  CHECK(qdd_max > 1.5 * limit);
+  CHECK(qdd_max < 4.0 * limit * 1.01);
   CHECK(ply[8]["sim_truth"]["displaced"].is_array());
   CHECK(ply[8]["sim_truth"]["displaced"].empty());
   const auto setup = nlohmann::json::parse(slurp(d / "game" / "game.json"));

@@ -192,13 +192,23 @@ Expected<arm::driver::StreamReport, DriverError> ArmLink::stream(
       !t) {
     return fail(DriverErrorCode::kTrajectoryRejected, "stepper torque: " + t.error().message);
   }
-  auto r = driver_->stream(trajectory, limits_, so);
+  so.firmware_accel_scale = accel_scale_;
+  arm::JointLimits limits = limits_;
+  limits.acceleration *= accel_scale_;
+  auto r = driver_->stream(trajectory, limits, so);
   feed_world();
   if (r) {
     ++streams_;
     max_tracking_error_rad_ = std::max(max_tracking_error_rad_, r->max_tracking_error_rad);
   }
   return r;
+}
+
+bool ArmLink::set_accel_scale(double scale) {
+  if (!emulator_) return false;
+  emulator_->set_accel_scale(scale);
+  accel_scale_ = scale;
+  return true;
 }
 
 void ArmLink::feed_world() {

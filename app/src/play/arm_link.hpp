@@ -73,6 +73,10 @@ class ArmLink {
   /// [rad]; an error when the stop cannot be sent or the arm still moves after `timeout_s`
   /// of wall time (nothing may be planned from a moving pose).
   Expected<Eigen::VectorXd, arm::driver::DriverError> settle(double timeout_s = 5.0);
+  /// Fault `fling` (simulation only): the emulated firmware ramps at `scale` x its
+  /// JOINT_MAX_ACCEL and the streamed trajectories are checked against and streamed at
+  /// `scale` x the joints' acceleration limits, until set back to 1. False without an emulator.
+  bool set_accel_scale(double scale);
 
  private:
   ArmLink() = default;
@@ -82,6 +86,7 @@ class ArmLink {
   std::unique_ptr<arm::driver::FirmwareEmulator> emulator_;
   std::unique_ptr<arm::driver::ArmDriver> driver_;
   arm::JointLimits limits_;
+  double accel_scale_ = 1.0;  ///< set_accel_scale
   // The stepper torque check before streaming (planner/torque.hpp): the model's dynamics, the
   // planner's drives and payloads, and whether the jaws last closed on a piece.
   std::unique_ptr<planner::JointTorque> torque_;

@@ -55,16 +55,38 @@ bool inject_loose(PlayContext& c, int ply) {
   return true;
 }
 
+/// --inject fling (physical world): one move planned, checked and streamed at 4x the joints'
+/// acceleration limits, the emulated firmware ramping 4x harder for it; the planner's stepper
+/// torque constraint and the torque check before streaming still hold.
+constexpr double kFlingAccelScale = 4.0;
+
+bool inject_fling(PlayContext& c, int ply) {
+  if (!c.fault_at("fling", ply) || !c.world || !c.world->physical()) return false;
+  if (!c.arm->set_accel_scale(kFlingAccelScale)) return false;
+  c.diagnostics["fault"] = "fling";
+  c.bus.emit(Fault{ply, "injected", "fling", "the arm's move at 4x its acceleration limits"});
+  return true;
+}
+
 }  // namespace
 
 planner::MovePlan plan_checked(PlayContext& c, const Position& before,
-                               const engine::SearchResult& r, const Eigen::VectorXd& q) {
-  auto plan = planner::plan_move(c.pcfg, before, r.move, q);
+                               const engine::SearchResult& r, const Eigen::VectorXd& q,
+                               double accel_scale) {
+  planner::PlannerConfig scaled;
+  if (accel_scale != 1.0) {
+    scaled = c.pcfg;
+    arm::JointLimits limits = scaled.model.limits();
+    limits.acceleration *= accel_scale;
+    scaled.model.set_limits(limits);
+  }
+  const planner::PlannerConfig& pcfg = accel_scale != 1.0 ? scaled : c.pcfg;
+  auto plan = planner::plan_move(pcfg, before, r.move, q);
   if (!plan) {
     throw PlayAbort{kPlayFailed, "cannot play " + r.san + ": " + plan.error().message +
                                      " (no motion was sent; the arm is at rest)"};
   }
-  if (auto v = planner::verify(c.pcfg, before, r.move, *plan, q); !v) {
+  if (auto v = planner::verify(pcfg, before, r.move, *plan, q); !v) {
     throw PlayAbort{kPlayFailed,
                     "the plan for " + r.san + " failed its re-check: " + v.error().message};
   }
@@ -83,7 +105,8 @@ std::optional<std::string> arm_turn(PlayContext& c, int ply) {
   auto t0 = Clock::now();
   auto q = c.arm->q();
   if (!q) throw PlayAbort{kPlayFailed, "arm: " + q.error().message};
-  const planner::MovePlan plan = plan_checked(c, before, r, *q);
+  const bool fling = inject_fling(c, ply);
+  const planner::MovePlan plan = plan_checked(c, before, r, *q, fling ? kFlingAccelScale : 1.0);
   c.timings["plan_s"] = seconds_since(t0);
   c.timings["arm_s"] = plan.total_arm_time_s;
   c.diagnostics["plan"] = {{"steps", plan.steps.size()},
@@ -102,6 +125,7 @@ std::optional<std::string> arm_turn(PlayContext& c, int ply) {
   const bool loose = inject_loose(c, ply);
   execute(c, plan, *q, before, stream_s);
   if (loose) c.world->set_grip_scale(1.0);
+  if (fling) c.arm->set_accel_scale(1.0);
   c.timings["stream_wall_s"] = stream_s;
   c.timings["execute_wall_s"] = seconds_since(t_exec);
   if (!plan.person_request.empty()) {

@@ -14,7 +14,7 @@ namespace {
 const char* kFaultKinds[] = {"engine-crash", "engine-hang", "garble", "drop",
                              "disconnect",   "estop",       "cover-tag", "knock",
                              "hand",         "tip",         "loose",
-                             "setup-swap"};
+                             "setup-swap",   "fling"};
 
 /// Turns until a result or the ply limit.
 int loop(PlayContext& c) {
@@ -81,7 +81,7 @@ int play(const PlayOptions& options, std::ostream& out, std::ostream& err, std::
          const std::vector<EventBus::Handler>& subscribers) {
   // Faults of the physical world need it.
   for (const InjectedFault& f : options.faults) {
-    if (f.kind == "loose" && (!options.config.sim.physics_enabled || !options.config.arm.serial.empty())) {
+    if ((f.kind == "loose" || f.kind == "fling") && (!options.config.sim.physics_enabled || !options.config.arm.serial.empty())) {
       err << "error: --inject " << f.kind << "@" << f.ply
           << ": needs the simulated arm on the physical world (sim.physics.enabled: true)\n";
       return kPlayBadInput;

@@ -205,6 +205,15 @@ std::vector<JointSample> FirmwareEmulator::take_joint_samples() {
   impl_->joint_samples.clear();
   return out;
 }
+void FirmwareEmulator::set_accel_scale(double scale) {
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    throw std::invalid_argument("emulator accel scale = " + std::to_string(scale) +
+                                ": must be > 0 and finite");
+  }
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->advance_to_now();
+  impl_->accel_scale = scale;
+}
 void FirmwareEmulator::press_estop() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->advance_to_now();

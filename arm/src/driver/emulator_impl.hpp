@@ -134,6 +134,8 @@ struct FirmwareEmulator::Impl {
 
   EmulatorOptions options;
   const Ar4Params& params;
+  /// The firmware's acceleration (JOINT_MAX_ACCEL) x this: 1, or a fault (set_accel_scale).
+  double accel_scale = 1.0;
   mutable std::mutex mutex;
   std::thread thread;
   int wake_pipe[2] = {-1, -1};

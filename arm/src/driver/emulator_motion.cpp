@@ -121,7 +121,7 @@ void FirmwareEmulator::Impl::step(double h) {
 // AccelStepper-like motion with the firmware's acceleration (AccelStepper::run: ramp up to
 // maxSpeed, brake on the v^2 = 2 a d curve to land on the target; runSpeed: constant speed).
 void FirmwareEmulator::Impl::motion_step(SimJoint& j, double h) const {
-  const double a = params.max_accel_deg_s2;
+  const double a = params.max_accel_deg_s2 * accel_scale;
   switch (j.mode) {
     case SimJoint::Mode::kIdle:
       j.vel = 0.0;

@@ -337,7 +337,8 @@ Expected<StreamReport, DriverError> Ros21Driver::stream(const JointTrajectory& t
   Eigen::VectorXd v_prev = Eigen::VectorXd::Zero(kAr4Joints);  // the arm starts at rest
   double t_prev_cmd = 0.0;
   const double dt = 1.0 / o.rate_hz;
-  const double fw_accel = ar4_params(options_.model).max_accel_deg_s2 / kRadToDeg;
+  const double fw_accel =
+      ar4_params(options_.model).max_accel_deg_s2 / kRadToDeg * o.firmware_accel_scale;
   double rtt_sum = 0.0;
   bool settling = false;
   double settle_start = 0.0;

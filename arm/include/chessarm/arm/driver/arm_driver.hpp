@@ -108,6 +108,9 @@ struct StreamOptions {
   double kp = 4.0;
   /// Reply timeout of one streaming exchange [ms, wall]; 0: ConnectOptions::reply_timeout.
   std::chrono::milliseconds reply_timeout{0};
+  /// The firmware's acceleration (JOINT_MAX_ACCEL) x this bounds each velocity set-point step
+  /// (ROS firmware); 1 but for a firmware set to ramp harder (chessarm play's fault `fling`).
+  double firmware_accel_scale = 1.0;
   std::function<void(const StreamCycle&)> on_cycle;
 };
 

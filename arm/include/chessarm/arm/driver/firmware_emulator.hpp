@@ -147,6 +147,9 @@ class FirmwareEmulator {
   bool estop_latched() const;
   /// Adds a fault at run time (its trigger counts lines from start, like options.faults).
   void inject(const Fault& fault);
+  /// A firmware that ramps every joint at `scale` x JOINT_MAX_ACCEL (chessarm play's fault
+  /// `fling` sets 4 for one move, then 1); > 0 and finite, else std::invalid_argument.
+  void set_accel_scale(double scale);
   /// Simulates a Teensy reset (power cycle): state machine back to "no model", motion stopped;
   /// `keep_calibration` keeps the encoder reference.
   void reset(bool keep_calibration = true);
