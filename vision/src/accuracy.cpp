@@ -28,12 +28,7 @@ AccuracyReport run_accuracy_sweep(const AccuracyOptions& o) {
         look_at({L / 2 + range(-o.side_max_m, o.side_max_m),
                  L / 2 - range(o.back_min_m, o.back_max_m), range(o.height_min_m, o.height_max_m)},
                 {L / 2, L / 2, 0});
-    RenderOptions ro;
-    ro.light_intensity = range(0.6, 1.3);
-    ro.ambient = range(0.25, 0.45);
-    ro.gradient = range(0.0, o.gradient_max);
-    ro.noise_sigma = range(0.0, o.noise_max);
-    ro.light_dir_B = {range(-0.6, 0.6), range(-0.6, 0.6), 1.0};
+    const RenderOptions ro = random_sweep_light(range, o.gradient_max, o.noise_max);
     const double jitter = range(0.0, o.jitter_max_m);
     GameReaderOptions gro;
     gro.tags.quad_decimate = o.quad_decimate;

@@ -51,12 +51,7 @@ HomeRankSweepReport run_home_rank_sweep(const HomeRankSweepOptions& o) {
                                L / 2 - range(o.back_min_m, o.back_max_m),
                                range(o.height_min_m, o.height_max_m)},
                               {L / 2, L / 2, 0});
-    RenderOptions ro;
-    ro.light_intensity = range(0.6, 1.3);
-    ro.ambient = range(0.25, 0.45);
-    ro.gradient = range(0.0, o.gradient_max);
-    ro.noise_sigma = range(0.0, o.noise_max);
-    ro.light_dir_B = {range(-0.6, 0.6), range(-0.6, 0.6), 1.0};
+    const RenderOptions ro = random_sweep_light(range, o.gradient_max, o.noise_max);
     const double jitter = range(0.0, o.jitter_max_m);
     const std::string name = "start " + std::to_string(number);
     // One frame of the start with the pieces on `swap` exchanged, checked against the start.

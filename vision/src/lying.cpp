@@ -18,6 +18,7 @@ namespace {
 using board::Square;
 using squares_detail::bilinear;
 using squares_detail::check_image;
+using squares_detail::colour_prototypes;
 using squares_detail::distance;
 using squares_detail::fit_gain;
 using squares_detail::Gain;
@@ -25,7 +26,6 @@ using squares_detail::inside;
 using squares_detail::is_light;
 using squares_detail::kBlackHighlight;
 using squares_detail::learn_reference;
-using squares_detail::mode_colour;
 
 // lying_scores: a base ring point counts as board when its distance to the square's empty
 // colour is this many times smaller than to the piece's colour (measured in
@@ -156,33 +156,19 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
   const SquareOptions square_options;
   const SquareReference ref = learn_reference(image, camera, X_CB, geometry, pieces, square_options);
   const Gain gain = fit_gain(image, camera, X_CB, geometry);
-  // Empty prototypes: the dominant colour of the known empty squares of each class.
-  std::vector<cv::Vec3d> light, dark;
-  for (int i = 0; i < 64; ++i) {
-    const auto k = static_cast<size_t>(i);
-    if (ref.known_empty[k]) (is_light(i) ? light : dark).push_back(ref.empty_colour[k]);
-  }
-  if (light.empty() || dark.empty()) return {};
-  const cv::Vec3d light_mode = mode_colour(light, 25.0), dark_mode = mode_colour(dark, 25.0);
-  const double light_sum = light_mode[0] + light_mode[1] + light_mode[2];
-  const double dark_sum = dark_mode[0] + dark_mode[1] + dark_mode[2];
-  const cv::Vec3d white = ref.white_colour ? *ref.white_colour
-                                           : cv::Vec3d(0.30, 0.335, 0.365) * (1.15 * light_sum);
-  const cv::Vec3d black =
-      ref.black_colour ? *ref.black_colour : cv::Vec3d(1, 1, 1) * (0.25 * dark_sum / 3);
+  // Colour prototypes: the dominant colour of the known empty squares of each class, the pieces'.
+  const auto colours = colour_prototypes(ref);
+  if (!colours) return {};
   const auto shows = [&](const cv::Vec3d& x, board::Color colour) {
-    const double dw = distance(x, white, true), db = distance(x, black, false, kBlackHighlight);
-    const double de = std::min(distance(x, light_mode, true), distance(x, dark_mode, true));
-    const double own = colour == board::Color::kWhite ? dw : db;
-    const double other = colour == board::Color::kWhite ? db : dw;
-    return own < other && own < de;
+    return colours->shows_piece(x, colour);
   };
   // A base ring point shows the board only when it is twice as near its square's empty colour
   // as the piece's: a standing piece's wall in deep self-shadow or a black piece's lit lacquer
   // at the ground came within 1x of the board (7 of 24 ring points, strong side light).
   const auto board_colour = [&](const cv::Vec3d& x, board::Color colour, bool light_square) {
-    const double dw = distance(x, white, true), db = distance(x, black, false, kBlackHighlight);
-    const double de = distance(x, light_square ? light_mode : dark_mode, true);
+    const double dw = distance(x, colours->white, true);
+    const double db = distance(x, colours->black, false, kBlackHighlight);
+    const double de = distance(x, light_square ? colours->light : colours->dark, true);
     return kBaseBoardMargin * de < (colour == board::Color::kWhite ? dw : db);
   };
   // Index of each occupied square's two silhouettes in `silhouettes` (in square order).

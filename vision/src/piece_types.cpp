@@ -22,9 +22,6 @@ namespace {
 using board::PieceType;
 using board::Square;
 using squares_detail::bilinear;
-using squares_detail::distance;
-using squares_detail::is_light;
-using squares_detail::kBlackHighlight;
 
 constexpr int kTypes = 6;      // board::PieceType values
 constexpr int kMaxTermSlots = 3;
@@ -219,27 +216,9 @@ ArrangementCosts home_rank_costs(const cv::Mat& image, const CameraModel& camera
   const SquareReference ref =
       squares_detail::learn_reference(image, camera, X_CB, geometry, pieces, SquareOptions{});
   const squares_detail::Gain gain = squares_detail::fit_gain(image, camera, X_CB, geometry);
-  std::vector<cv::Vec3d> light, dark;
-  for (int i = 0; i < 64; ++i) {
-    const auto k = static_cast<size_t>(i);
-    if (ref.known_empty[k]) (is_light(i) ? light : dark).push_back(ref.empty_colour[k]);
-  }
-  if (light.empty() || dark.empty()) return costs;
-  const cv::Vec3d light_mode = squares_detail::mode_colour(light, 25.0);
-  const cv::Vec3d dark_mode = squares_detail::mode_colour(dark, 25.0);
-  const double light_sum = light_mode[0] + light_mode[1] + light_mode[2];
-  const double dark_sum = dark_mode[0] + dark_mode[1] + dark_mode[2];
-  const cv::Vec3d white = ref.white_colour ? *ref.white_colour
-                                           : cv::Vec3d(0.30, 0.335, 0.365) * (1.15 * light_sum);
-  const cv::Vec3d black =
-      ref.black_colour ? *ref.black_colour : cv::Vec3d(1, 1, 1) * (0.25 * dark_sum / 3);
-  const auto shows = [&](const cv::Vec3d& x) {
-    const double dw = distance(x, white, true), db = distance(x, black, false, kBlackHighlight);
-    const double de = std::min(distance(x, light_mode, true), distance(x, dark_mode, true));
-    const double own = color == board::Color::kWhite ? dw : db;
-    const double other = color == board::Color::kWhite ? db : dw;
-    return own < other && own < de;
-  };
+  const auto colours = squares_detail::colour_prototypes(ref);
+  if (!colours) return costs;
+  const auto shows = [&](const cv::Vec3d& x) { return colours->shows_piece(x, color); };
 
   // Fixed solids: every piece of the position off the slots (their pixels say nothing about
   // the slots' order).

@@ -88,6 +88,24 @@ cv::Vec3d mode_colour(const std::vector<cv::Vec3d>& xs, double radius) {
   return n > 0 ? acc / n : xs[best];
 }
 
+std::optional<ColourPrototypes> colour_prototypes(const SquareReference& ref) {
+  std::vector<cv::Vec3d> light, dark;
+  for (int i = 0; i < 64; ++i) {
+    const auto k = static_cast<size_t>(i);
+    if (ref.known_empty[k]) (is_light(i) ? light : dark).push_back(ref.empty_colour[k]);
+  }
+  if (light.empty() || dark.empty()) return std::nullopt;
+  ColourPrototypes p;
+  p.light = mode_colour(light, 25.0);
+  p.dark = mode_colour(dark, 25.0);
+  const double light_sum = p.light[0] + p.light[1] + p.light[2];
+  const double dark_sum = p.dark[0] + p.dark[1] + p.dark[2];
+  p.white = ref.white_colour ? *ref.white_colour
+                             : cv::Vec3d(0.30, 0.335, 0.365) * (1.15 * light_sum);
+  p.black = ref.black_colour ? *ref.black_colour : cv::Vec3d(1, 1, 1) * (0.25 * dark_sum / 3);
+  return p;
+}
+
 void check_image(const cv::Mat& image, const CameraModel& camera) {
   if (image.empty() || image.type() != CV_8UC3) {
     throw std::invalid_argument("observe_squares: image must be a non-empty 8-bit BGR image");

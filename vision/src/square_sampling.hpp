@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -74,6 +75,25 @@ Gain fit_gain(const cv::Mat& img, const CameraModel& camera, const Eigen::Isomet
 
 // The dominant colour of one square class: the sample with the most others within `radius`.
 cv::Vec3d mode_colour(const std::vector<cv::Vec3d>& xs, double radius);
+
+// The colour prototypes of one frame at a known occupancy: the dominant colour of the known
+// empty light and dark squares, and the white and black pieces' colours (the reference's, or
+// estimated from the board's when it learned none).
+struct ColourPrototypes {
+  cv::Vec3d light, dark, white, black;
+  // x is nearer the `colour` piece's prototype than the other piece's and than either empty
+  // square's: a pixel that shows a piece of that colour.
+  bool shows_piece(const cv::Vec3d& x, board::Color colour) const {
+    const double dw = distance(x, white, true), db = distance(x, black, false, kBlackHighlight);
+    const double de = std::min(distance(x, light, true), distance(x, dark, true));
+    const double own = colour == board::Color::kWhite ? dw : db;
+    const double other = colour == board::Color::kWhite ? db : dw;
+    return own < other && own < de;
+  }
+};
+
+// std::nullopt when the reference knows no empty square of one class.
+std::optional<ColourPrototypes> colour_prototypes(const SquareReference& ref);
 
 // Throws std::invalid_argument unless `image` is 8-bit BGR of the camera's size.
 void check_image(const cv::Mat& image, const CameraModel& camera);

@@ -118,4 +118,19 @@ SceneDescription jittered_scene(const board::Position& position,
                                 const board::BoardGeometry& geometry, double jitter_m,
                                 uint64_t seed);
 
+/// The light of one frame of a rendered accuracy sweep (run_accuracy_sweep, the home-rank
+/// sweep): intensity 0.6..1.3, ambient 0.25..0.45, gradient 0..`gradient_max`, sensor noise
+/// 0..`noise_max`, the light direction tilted up to 0.6 each way; `range(a, b)` draws one
+/// number in [a, b), called in that order (so a seeded sweep keeps its frames).
+template <class Range>
+RenderOptions random_sweep_light(Range&& range, double gradient_max, double noise_max) {
+  RenderOptions ro;
+  ro.light_intensity = range(0.6, 1.3);
+  ro.ambient = range(0.25, 0.45);
+  ro.gradient = range(0.0, gradient_max);
+  ro.noise_sigma = range(0.0, noise_max);
+  ro.light_dir_B = {range(-0.6, 0.6), range(-0.6, 0.6), 1.0};
+  return ro;
+}
+
 }  // namespace chessarm::vision
