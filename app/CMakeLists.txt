@@ -50,6 +50,7 @@ add_library(chessarm_app STATIC
   src/play/engine_turn.cpp
   src/play/arm_turn.cpp
   src/play/motion.cpp
+  src/play/held_piece.cpp
   src/play/record_ply.cpp
   src/play/game.cpp
   src/commands/play.cpp

@@ -58,6 +58,7 @@ sim:
     torque_scale: 1.0        # x every motor's pull-out torque, (0, 10]; < 1 = weaker drives
     pull_in_rpm: 200.0       # motor speed up to which a slipped rotor pulls back in, (0, 3000]
     gripper_kg: 0.10         # on the flange, 23.5 mm beyond it, [0, 10]
+    piece_kg: 0.06           # while the jaws hold a piece, at the fingertips (64.2 mm), [0, 10]
   physics:                   # the world under Bullet physics (docs/sim_physics.md)
     enabled: false           # false: geometric grasp and landing rules
     grasp_squeeze_m: 0.002   # a grasp commands the jaws this much narrower than the piece

@@ -1,5 +1,6 @@
 chessarm_add_test(app SOURCES
   record_test.cpp
+  held_piece_test.cpp
   arm_link_test.cpp
   board_cli_test.cpp
   arm_model_cli_test.cpp

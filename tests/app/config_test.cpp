@@ -248,8 +248,11 @@ TEST_CASE("Config: sim.plant reaches the emulator's plant options, bad values ar
   CHECK(d.sim.plant.payload.mass_kg == nominal.payload.mass_kg);
   const AppConfig c = AppConfig::load(write_config(
       "plant.yaml", "sim:\n  plant:\n    enabled: true\n    torque_scale: 0.2\n    pull_in_rpm: 150\n"
-                    "    gripper_kg: 0.2\n"));
+                    "    gripper_kg: 0.2\n    piece_kg: 1.5\n"));
   CHECK(c.sim.plant.torque_scale == 0.2);
+  CHECK(d.sim.plant.closed_payload.mass_kg == nominal.closed_payload.mass_kg);
+  CHECK(c.sim.plant.closed_payload.mass_kg == 1.5);
+  CHECK(c.sim.plant.closed_payload.p_EC == nominal.closed_payload.p_EC);
   CHECK(c.sim.plant.pull_in_rpm == 150);
   CHECK(c.sim.plant.payload.mass_kg == 0.2);
   // The mass changes, its point stays the plant's.
@@ -270,6 +273,9 @@ TEST_CASE("Config: sim.plant reaches the emulator's plant options, bad values ar
   CHECK(plant_error("plant_kg.yaml", "gripper_kg: -0.1") ==
         "sim.plant.gripper_kg = -0.1: must be in [0, 10] kg (units are kilograms)");
   CHECK(plant_error("plant_g.yaml", "gripper_kg: 100").find("sim.plant.gripper_kg = 100") == 0);
+  CHECK(plant_error("plant_piece.yaml", "piece_kg: -1") ==
+        "sim.plant.piece_kg = -1: must be in [0, 10] kg (units are kilograms)");
+  CHECK(plant_error("plant_piece_nan.yaml", "piece_kg: .nan").find("sim.plant.piece_kg = ") == 0);
   CHECK(plant_error("plant_held.yaml", "held_piece_kg: 1").find("unknown key 'sim.plant.held_piece_kg'") ==
         0);
   CHECK(plant_error("plant_type.yaml", "torque_scale: weak").find("sim.plant.torque_scale = 'weak'") ==
@@ -284,6 +290,9 @@ TEST_CASE("Config: sim.plant reaches the emulator's plant options, bad values ar
                        "sim.plant: the real arm (arm.serial) has real drives and loads; the plant "
                        "is the simulated arm's (leave sim.plant at its defaults with arm.serial)",
                        std::invalid_argument);
+  hw.sim.plant = nominal;
+  hw.sim.plant.closed_payload.mass_kg = 1.0;
+  CHECK_THROWS_AS(hw.validate(), std::invalid_argument);
 }
 
 TEST_CASE("Config: camera.board_grid is true or false and not with corners, camera.square_reader is auto, renderer or set") {

@@ -39,9 +39,12 @@ void validate_plant(const arm::driver::PlantOptions& p, bool real_arm) {
   in_range("pull_in_rpm", p.pull_in_rpm, true, SimSettings::kMaxPlantPullInRpm, "rpm at the motor");
   in_range("gripper_kg", p.payload.mass_kg, false, SimSettings::kMaxPlantMassKg,
            "kg (units are kilograms)");
+  in_range("piece_kg", p.closed_payload.mass_kg, false, SimSettings::kMaxPlantMassKg,
+           "kg (units are kilograms)");
   const arm::driver::PlantOptions d;
   const bool changed = p.enabled != d.enabled || p.torque_scale != d.torque_scale ||
-                       p.pull_in_rpm != d.pull_in_rpm || p.payload.mass_kg != d.payload.mass_kg;
+                       p.pull_in_rpm != d.pull_in_rpm || p.payload.mass_kg != d.payload.mass_kg ||
+                       p.closed_payload.mass_kg != d.closed_payload.mass_kg;
   if (real_arm && changed) {
     throw std::invalid_argument(
         "sim.plant: the real arm (arm.serial) has real drives and loads; the plant is the "
@@ -193,6 +196,7 @@ AppConfig AppConfig::load(const std::string& path) {
       p.get("torque_scale", o.torque_scale);
       p.get("pull_in_rpm", o.pull_in_rpm);
       p.get("gripper_kg", o.payload.mass_kg);
+      p.get("piece_kg", o.closed_payload.mass_kg);
     });
     s.section("physics", [&](Section& p) {
       sim::PhysicsConfig& f = c.sim.physics;

@@ -127,13 +127,13 @@ struct SimSettings {
   double board_offset_y_m = 0.0;
   double board_offset_yaw_deg = 0.0;
   /// The simulated arm's steppers against its dynamics (docs/arm_driver.md "Plant: lost
-  /// steps"), keys sim.plant.{enabled, torque_scale, pull_in_rpm, gripper_kg}: weaker drives
-  /// (torque_scale < 1) or a heavier gripper than the planner assumes make a motion lose steps
-  /// in simulation; the gripper's mass stays at the plant's point, 23.5 mm beyond the flange.
-  /// No key for the held piece: the plant carries closed_payload from every grasp the planner
-  /// commands to its release (holding_servo_deg, set from planner.board by ArmLink::open). Only
-  /// the firmware emulator uses it: with a real arm (arm.serial) a value other than the default
-  /// is refused.
+  /// steps"), keys sim.plant.{enabled, torque_scale, pull_in_rpm, gripper_kg, piece_kg}: weaker
+  /// drives (torque_scale < 1), a heavier gripper or a heavier held piece than the planner
+  /// assumes (planner.torque) make a motion lose steps in simulation; the gripper's mass stays
+  /// at the plant's point, 23.5 mm beyond the flange, the piece's (closed_payload, default
+  /// 0.06 kg) at the fingertips, 64.2 mm, carried from every grasp the planner commands to its
+  /// release (holding_servo_deg, set from planner.board by ArmLink::open). Only the firmware
+  /// emulator uses it: with a real arm (arm.serial) a value other than the default is refused.
   arm::driver::PlantOptions plant;
   static constexpr double kMaxPlantTorqueScale = 10.0;
   static constexpr double kMaxPlantPullInRpm = 3000.0;

@@ -98,12 +98,14 @@ Expected<std::unique_ptr<ArmLink>, DriverError> ArmLink::open(const AppConfig& c
     if (!pl.enabled) {
       log << "arm: the simulated drives follow every step (sim.plant.enabled: false)\n";
     } else if (pl.torque_scale != nominal.torque_scale || pl.pull_in_rpm != nominal.pull_in_rpm ||
-               pl.payload.mass_kg != nominal.payload.mass_kg) {
-      char line[200];
+               pl.payload.mass_kg != nominal.payload.mass_kg ||
+               pl.closed_payload.mass_kg != nominal.closed_payload.mass_kg) {
+      char line[240];
       std::snprintf(line, sizeof line,
                     "arm: simulated drives at %g x the motors' pull-out torque, pull-in %g rpm, "
-                    "gripper %g kg (sim.plant)\n",
-                    pl.torque_scale, pl.pull_in_rpm, pl.payload.mass_kg);
+                    "gripper %g kg, held piece %g kg (sim.plant)\n",
+                    pl.torque_scale, pl.pull_in_rpm, pl.payload.mass_kg,
+                    pl.closed_payload.mass_kg);
       log << line;
     }
     link->description_ = std::string("simulated AR4 ") + drv::to_string(ar4) + " (" +

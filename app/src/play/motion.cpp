@@ -7,6 +7,7 @@
 
 #include "chessarm/planner/recovery.hpp"
 #include "play/hand_eye_flow.hpp"
+#include "play/held_piece.hpp"
 #include "play/steps.hpp"
 
 namespace chessarm::app {
@@ -50,21 +51,36 @@ bool off_its_path(const arm::driver::DriverError& e) {
 }
 
 /// Ends the game after off_its_path(): what happened, and what to check before --resume.
+/// `held`: the piece in the jaws ("black queen on a1"), "" when they hold none; it is
+/// recorded for --resume (play/held_piece.hpp) and stays in the jaws: opening them off the
+/// planned path would drop it.
 [[noreturn]] void stop_off_its_path(PlayContext& c, const std::string& what,
-                                    const arm::driver::DriverError& e) {
+                                    const arm::driver::DriverError& e,
+                                    const std::string& held = {}) {
+  const bool simulated = c.arm && c.arm->simulated();
   std::string next =
       "next step: a motor lost steps (its drive could not give the torque the motion needed: a "
       "heavier load than planned, too little drive current or supply voltage) or the arm hit "
       "something; check that the arm moves freely and what it carries";
-  next += c.arm && c.arm->simulated()
-              ? " (in simulation: the drives and loads of sim.plant, docs/arm_driver.md)"
-              : " and its drives";
+  next += simulated ? " (in simulation: the drives and loads of sim.plant, docs/arm_driver.md)"
+                    : " and its drives";
   next += " before resuming the game";
-  throw PlayAbort{kPlayFailed,
-                  "arm: " + what + ": " + e.message +
-                      "; the arm is off its planned path (lost steps or a collision), it is "
-                      "stopped and not moved on",
-                  next};
+  std::string message = "arm: " + what + ": " + e.message +
+                        "; the arm is off its planned path (lost steps or a collision), it is "
+                        "stopped and not moved on";
+  if (!held.empty()) {
+    message += "; the gripper still holds the " + held;
+    const std::string file = (c.record->dir() / kHeldPieceFile).string();
+    if (const std::string w = write_held_piece(c.record->dir(), {held, what, simulated});
+        !w.empty()) {
+      message += " (cannot record it: " + w + ")";
+    }
+    next += simulated ? "; --resume rebuilds the simulated world from the record, the piece on "
+                        "its square"
+                      : "; take the piece out of the jaws, set it back on its square, delete " +
+                            file + " and resume";
+  }
+  throw PlayAbort{kPlayFailed, message, next};
 }
 
 }  // namespace
@@ -123,6 +139,8 @@ void execute(PlayContext& c, const planner::MovePlan& plan, const Eigen::VectorX
   for (std::size_t i = 0; i < orig_index.size(); ++i) orig_index[i] = static_cast<int>(i);
   std::size_t done = 0;  // original steps completed
   int recoveries = 0;
+  std::string held;  // the piece in the jaws, from its grasp's words ("close on the ...")
+  const std::string grasp_words = "close on the ";
   for (std::size_t k = 0; k < current.steps.size();) {
     const planner::PlanStep& step = current.steps[k];
     const bool motion = step.kind == planner::PlanStep::Kind::kMotion;
@@ -130,6 +148,11 @@ void execute(PlayContext& c, const planner::MovePlan& plan, const Eigen::VectorX
     c.bus.emit(StreamProgress{ply, static_cast<int>(k), steps, step.description, motion, false});
     const Status<arm::driver::DriverError> st = run_step(c, step, stream_s);
     if (st) {
+      if (!motion) {
+        held = !step.grasp                                 ? std::string()
+               : step.description.rfind(grasp_words, 0) == 0 ? step.description.substr(grasp_words.size())
+                                                           : step.description;
+      }
       c.bus.emit(StreamProgress{ply, static_cast<int>(k), steps, step.description, motion, true});
       if (orig_index[k] >= 0) done = static_cast<std::size_t>(orig_index[k]) + 1;
       ++k;
@@ -138,7 +161,7 @@ void execute(PlayContext& c, const planner::MovePlan& plan, const Eigen::VectorX
     const auto t_fault = Clock::now();
     c.bus.emit(Fault{ply, "arm", step.description, st.error().message});
     (void)c.arm->driver().stop();
-    if (off_its_path(st.error())) stop_off_its_path(c, step.description, st.error());
+    if (off_its_path(st.error())) stop_off_its_path(c, step.description, st.error(), held);
     if (++recoveries > 3) throw PlayAbort{kPlayFailed, "arm: giving up after 3 recoveries"};
     const Eigen::VectorXd q_now = recover_arm(c, st.error());
     auto resumed = planner::resume_plan(c.pcfg, position, plan, q_start, done, q_now);

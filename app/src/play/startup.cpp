@@ -5,6 +5,7 @@
 
 #include "calib/hand_eye.hpp"
 #include "play/arm_scene.hpp"
+#include "play/held_piece.hpp"
 #include "chessarm/board/notation.hpp"
 #include "chessarm/vision/board_location.hpp"
 #include "play/steps.hpp"
@@ -71,6 +72,35 @@ void restore_tray(PlayContext& c) {
   }
 }
 
+/// A game that stopped with a piece in the jaws (play/held_piece.hpp): on a real arm refused
+/// until the person has taken it out; in simulation the world is rebuilt without it.
+void resume_held_piece(PlayContext& c) {
+  std::optional<HeldPiece> h;
+  try {
+    h = read_held_piece(c.record->dir());
+  } catch (const std::exception& e) {
+    throw PlayAbort{kPlayBadInput, "cannot resume: " + std::string(e.what())};
+  }
+  if (!h) return;
+  const fs::path file = c.record->dir() / kHeldPieceFile;
+  if (!h->simulated) {
+    throw PlayAbort{kPlayFailed,
+                    "cannot resume: the game stopped during '" + h->step +
+                        "' with the gripper holding the " + h->piece + " (" + file.string() +
+                        "); the arm would move without knowing it carries it",
+                    "next step: take the piece out of the jaws, set it back on its square, "
+                    "delete " + file.string() + " and resume"};
+  }
+  std::error_code ec;
+  fs::remove(file, ec);
+  if (ec) {
+    throw PlayAbort{kPlayFailed, "cannot resume: cannot remove " + file.string() + ": " +
+                                     ec.message()};
+  }
+  c.say("resume: the game stopped during '", h->step, "' with the simulated gripper holding the ",
+        h->piece, "; the simulated world is rebuilt from the record, the piece on its square");
+}
+
 /// The game record: a resumed one (its board offset taken over) or a new one.
 void open_record(PlayContext& c) {
   const fs::path dir = c.cfg.game.game_dir;
@@ -95,6 +125,7 @@ void open_record(PlayContext& c) {
       throw PlayAbort{kPlayBadInput, "cannot resume: " + std::string(e.what())};
     }
     restore_game(c);
+    resume_held_piece(c);
     return;
   }
   Position start = Position::start();
