@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "codegen/emit.hpp"
+#include "codegen/trig_source.hpp"
 
 namespace chessarm::arm::codegen {
 namespace {
@@ -21,86 +22,6 @@ std::vector<Output> outputs(const std::string& name, const std::vector<Sym>& v) 
                                                             v[i].id});
   return out;
 }
-
-// The sin/cos used by generated code: Cody & Waite's argument reduction by pi/2 in three parts
-// (W. J. Cody, W. Waite, "Software Manual for the Elementary Functions", 1980, ch. 8; the parts
-// have 33 significant bits, so k * part is exact for |k| < 2^20) and minimax polynomials on
-// [-pi/4, pi/4]: sin r = r + r^3 S(r^2) with S of degree 5 and cos r = 1 - r^2/2 + r^4 C(r^2)
-// with C of degree 5, the coefficients of fdlibm's __kernel_sin and __kernel_cos (Sun
-// Microsystems, 1993; their stated bounds on [-pi/4, pi/4]: |sin r / r - (1 + r^2 S)| <= 2^-58,
-// |cos r - (1 - r^2/2 + r^4 C)| <= 2^-58), one term fewer in each than the Taylor series to the
-// same accuracy. The polynomials are evaluated by Estrin's scheme (Knuth, TAOCP vol. 2, 4.6.4)
-// for a short dependency chain. Measured against std::sin/std::cos: within 3 ulp of glibc's
-// result for |x| < 1e5 (tests/arm/dynamics_codegen_more_test.cpp). The quadrant k comes from
-// the low mantissa bits of x * 2/pi + 1.5 * 2^52 (= k mod 2^51), with no double -> integer
-// conversion and no branch, so the same template runs on doubles and on SIMD vectors.
-// Arguments with |x| >= 1e5 (or NaN) go to libm.
-const char* kSincosHelper = R"(namespace {
-
-template <class V, class U>  // V: double or a vector of doubles, U: the same-size uint64 vector
-inline void sincos_reduced(const V& x, V* s, V* c) noexcept {
-  const V t = x * 0.6366197723675814 + 6755399441055744.0;  // + 1.5 * 2^52: round to integer
-  const V k = t - 6755399441055744.0;
-  const V r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) -
-              k * 2.0222662487959506e-21;
-  const V z = r * r;
-  const V z2 = z * z;
-  const V z4 = z2 * z2;
-  const V ps = ((-1.66666666666666324348e-01 + 8.33333333332248946124e-03 * z) +
-                z2 * (-1.98412698298579493134e-04 + 2.75573137070700676789e-06 * z)) +
-               z4 * (-2.50507602534068634195e-08 + 1.58969099521155010221e-10 * z);
-  const V pc = ((4.16666666666666019037e-02 - 1.38888888888741095749e-03 * z) +
-                z2 * (2.48015872894767294178e-05 - 2.75573143513906633035e-07 * z)) +
-               z4 * (2.08757232129817482790e-09 - 1.13596475577881948265e-11 * z);
-  const V sp = r + (r * z) * ps;
-  const V cp = (1.0 - 0.5 * z) + z2 * pc;
-  // Quadrant k mod 4: swap sin/cos for odd k, then flip the sign bits: sin negative for
-  // k = 2, 3; cos negative for k = 1, 2.
-  const U ki = std::bit_cast<U>(t);
-  const U swap = 0 - (ki & 1);
-  const U bs = std::bit_cast<U>(sp);
-  const U bc = std::bit_cast<U>(cp);
-  *s = std::bit_cast<V>(((bc & swap) | (bs & ~swap)) ^ ((ki & 2) << 62));
-  *c = std::bit_cast<V>(((bs & swap) | (bc & ~swap)) ^ (((ki + 1) & 2) << 62));
-}
-
-inline void fused_sincos(double x, double* s, double* c) noexcept {
-  if (!(std::fabs(x) < 1.0e5)) {
-    *s = std::sin(x);
-    *c = std::cos(x);
-    return;
-  }
-  sincos_reduced<double, std::uint64_t>(x, s, c);
-}
-
-// All sin/cos of the joint angles at once, four angles per 256-bit SIMD vector (GCC/Clang
-// vector extensions: one AVX2 register in the x86-64-v3 clone, two SSE2 or NEON registers
-// elsewhere). Lane by lane the same operations as fused_sincos, so both give identical results.
-template <int kQuads>
-inline void batch_sincos(const double* x, double* s, double* c) noexcept {
-  bool fast = true;
-  for (int i = 0; i < 4 * kQuads; ++i) fast = fast & (std::fabs(x[i]) < 1.0e5);
-#if defined(__GNUC__)
-  if (fast) {
-    typedef double v4d __attribute__((vector_size(32)));
-    typedef std::uint64_t v4u __attribute__((vector_size(32)));
-    for (int p = 0; p < kQuads; ++p) {
-      v4d xv, sv, cv;
-      std::memcpy(&xv, x + 4 * p, sizeof xv);
-      sincos_reduced<v4d, v4u>(xv, &sv, &cv);
-      std::memcpy(s + 4 * p, &sv, sizeof sv);
-      std::memcpy(c + 4 * p, &cv, sizeof cv);
-    }
-    return;
-  }
-#endif
-  (void)fast;
-  for (int i = 0; i < 4 * kQuads; ++i) fused_sincos(x[i], &s[i], &c[i]);
-}
-
-}  // namespace
-
-)";
 
 GeneratedFunction make(const Graph& g, std::string name, const std::string& params,
                        const std::vector<std::string>& used_params, std::string doc,
@@ -164,7 +85,8 @@ std::vector<Sym> ldlt_solve(int n, const std::vector<Sym>& M, const std::vector<
 // states it did. A block with an angle out of the polynomial's range goes through the scalar
 // inverse_dynamics (libm fallback).
 std::string batch_kernel(const Graph& g, const std::vector<Output>& tau_outs, int dof, int lanes,
-                         const std::string& attr, const std::string& name) {
+                         const std::string& attr, const std::string& name,
+                         const std::string& sincos_fn) {
   const std::string L = std::to_string(lanes);
   std::string b;
   b += attr + "std::size_t " + name +
@@ -206,7 +128,7 @@ std::string batch_kernel(const Graph& g, const std::vector<Output>& tau_outs, in
   for (std::size_t j = 0; j < lane_outs.size(); ++j) {
     lane_outs[j].lhs = "const lanes_d tau_" + std::to_string(j);
   }
-  b += emit_lanes_body(g, lane_outs, "    ", "lanes_d", "sincos_reduced<lanes_d, lanes_u>");
+  b += emit_lanes_body(g, lane_outs, "    ", "lanes_d", sincos_fn + "<lanes_d, lanes_u>");
   for (std::size_t j = 0; j < lane_outs.size(); ++j) {
     const std::string J = std::to_string(j);
     b.append("    for (std::size_t l = 0; l < kLanes; ++l) taub[l * kN + ").append(J);
@@ -221,11 +143,13 @@ std::string batch_kernel(const Graph& g, const std::vector<Output>& tau_outs, in
 // baseline one) and, where CHESSARM_GENERATED_V4 is defined (the clones are on), eight lanes in
 // an x86-64-v4 (AVX-512) variant; the variant is chosen at run time by the CPU's features, the
 // remainder goes state by state. The x86-64-v3 and -v4 kernels are compiled with GCC's
-// pressure-aware scheduling before register allocation (-fschedule-insns -fsched-pressure as
-// a function attribute): it reorders the long straight-line body so fewer values wait in
-// registers, faster on four AVX2 and eight AVX-512 lanes (docs/arm_dynamics.md); on the SSE2
-// pairs of the baseline kernel it is 1.7x slower, so that one keeps the default schedule.
-// Explicit variants, not target_clones: clones cannot differ in their optimization options.
+// pressure-aware scheduling before register allocation and its loop-pressure-aware register
+// allocation (-fschedule-insns -fsched-pressure -fira-loop-pressure as a function attribute):
+// it reorders the long straight-line body so fewer values wait in registers; with their
+// Horner-form sin/cos (sincos_lanes) faster on four AVX2 and eight AVX-512 lanes
+// (docs/arm_dynamics.md). On the SSE2 pairs of the baseline kernel the schedule is 1.7x
+// slower, so that one keeps the default options and sincos_reduced. Explicit variants, not
+// target_clones: clones cannot differ in their optimization options.
 void batch_function(const Graph& g, const std::vector<Output>& tau_outs, int dof, bool fast_trig,
                     bool simd_clones, GeneratedFunction& f) {
   std::string b;
@@ -239,17 +163,17 @@ void batch_function(const Graph& g, const std::vector<Output>& tau_outs, int dof
     f.prelude += "#if defined(__GNUC__)\n";
     if (simd_clones) {
       f.prelude += "#if defined(CHESSARM_GENERATED_V4)\n";
+      const std::string opt =
+          R"(optimize("schedule-insns", "sched-pressure", "ira-loop-pressure"))) )";
       f.prelude += batch_kernel(g, tau_outs, dof, 4,
-                                "__attribute__((target(\"arch=x86-64-v3\"), "
-                                "optimize(\"schedule-insns\", \"sched-pressure\"))) ",
-                                "batch_lanes4_v3");
+                                "__attribute__((target(\"arch=x86-64-v3\"), " + opt,
+                                "batch_lanes4_v3", "sincos_lanes");
       f.prelude += batch_kernel(g, tau_outs, dof, 8,
-                                "__attribute__((target(\"arch=x86-64-v4\"), "
-                                "optimize(\"schedule-insns\", \"sched-pressure\"))) ",
-                                "batch_lanes8");
+                                "__attribute__((target(\"arch=x86-64-v4\"), " + opt,
+                                "batch_lanes8", "sincos_lanes");
       f.prelude += "#endif\n";
     }
-    f.prelude += batch_kernel(g, tau_outs, dof, 4, "", "batch_lanes4_base");
+    f.prelude += batch_kernel(g, tau_outs, dof, 4, "", "batch_lanes4_base", "sincos_reduced");
     // The four-lane kernel of this CPU (a function of its own: the benchmark times it alone).
     f.prelude += "std::size_t batch_lanes4" + sig + " noexcept {\n";
     if (simd_clones) {
