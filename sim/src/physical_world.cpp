@@ -347,6 +347,8 @@ void PhysicalWorld::person_move(const board::Position& before, const board::Move
   if (victim >= 0) set_aside(victim);
   const int mover = take(move.from);
   if (mover < 0) return;  // nothing there: the caller asked for an impossible move
+  // Castling (Chess960 too): both are found before either is set down, as they may swap.
+  const int rook = info.castling && info.rook_from && info.rook_to ? take(*info.rook_from) : -1;
   if (info.promotion) {
     set_aside(mover);
     Piece promoted = pieces_[static_cast<std::size_t>(mover)].piece;
@@ -354,11 +356,9 @@ void PhysicalWorld::person_move(const board::Position& before, const board::Move
     const board::Point3 c = geometry_.p_BS(move.to);
     add(promoted, c.x + u(rng_), c.y + u(rng_), true, 0.0);
   } else {
-    put(mover, move.to);
+    put(mover, info.king_to.value_or(move.to));
   }
-  if (info.castling && info.rook_from && info.rook_to) {
-    if (const int rook = take(*info.rook_from); rook >= 0) put(rook, *info.rook_to);
-  }
+  if (rook >= 0) put(rook, *info.rook_to);
   settle(kSettleS);
 }
 

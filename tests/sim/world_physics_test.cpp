@@ -269,3 +269,33 @@ TEST_CASE("PhysicalWorld: knock and tip are pushes: every piece type falls, knoc
   }
   CHECK_FALSE(sim::test::make_world().knock_over(sq("d4")));  // nothing on an empty board
 }
+
+TEST_CASE("World: the person castles in Chess960 with the king or the rook standing still, or the two swapping, in both worlds") {
+  const arm::RobotModel model = arm::RobotModel::ar4(arm::Ar4Variant::kMk3);
+  struct Case {
+    const char* fen;
+    const char* move;
+    const char* after;
+  };
+  const Case cases[] = {{"4k3/8/8/8/8/8/8/6KR w H - 0 1", "g1h1", "4k3/8/8/8/8/8/8/5RK1 b - - 0 1"},
+                        {"4k3/8/8/8/8/8/8/4KR2 w F - 0 1", "e1f1", "4k3/8/8/8/8/8/8/5RK1 b - - 0 1"},
+                        {"4k3/8/8/8/8/8/8/5KR1 w G - 0 1", "f1g1", "4k3/8/8/8/8/8/8/5RK1 b - - 0 1"},
+                        {"4k3/8/8/8/8/8/8/2RK4 w C - 0 1", "d1c1", "4k3/8/8/8/8/8/8/2KR4 b - - 0 1"}};
+  for (const Case& c : cases) {
+    const auto before = board::Position::from_fen(c.fen, board::Variant::kChess960).value();
+    const auto after = board::Position::from_fen(c.after).value();
+    for (const bool physical : {false, true}) {
+      CAPTURE(c.fen);
+      CAPTURE(physical);
+      sim::World w(board::BoardGeometry{}, Eigen::Isometry3d::Identity(), model, 1,
+                   physical ? std::optional<sim::PhysicsConfig>(sim::PhysicsConfig{}) : std::nullopt);
+      w.reset(before);
+      w.person_move(before, *board::parse_uci(before, c.move));
+      const auto occ = w.occupancy();
+      for (int i = 0; i < 64; ++i) {
+        CAPTURE(board::Square(i).to_string());
+        CHECK(occ[static_cast<std::size_t>(i)] == after.piece_on(board::Square(i)));
+      }
+    }
+  }
+}
