@@ -60,7 +60,7 @@ sim:
     gripper_kg: 0.10         # on the flange, 23.5 mm beyond it, [0, 10]
     piece_kg: 0.06           # while the jaws hold a piece, at the fingertips (64.2 mm), [0, 10]
   physics:                   # the world under Bullet physics (docs/sim_physics.md)
-    enabled: false           # false: geometric grasp and landing rules
+    enabled: true            # false: geometric grasp and landing rules
     grasp_squeeze_m: 0.002   # a grasp commands the jaws this much narrower than the piece
     step_s: 0.004166666666666667   # 1/240 s, at most
     solver_iterations: 100

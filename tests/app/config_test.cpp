@@ -43,6 +43,7 @@ TEST_CASE("Config: the shipped default.yaml loads and equals the built-in defaul
   CHECK(c.sim.plant.torque_scale == d.sim.plant.torque_scale);
   CHECK(c.sim.plant.pull_in_rpm == d.sim.plant.pull_in_rpm);
   CHECK(c.sim.plant.payload.mass_kg == d.sim.plant.payload.mass_kg);
+  CHECK(c.sim.physics_enabled == d.sim.physics_enabled);
 }
 
 TEST_CASE("Config: the rest pose point planner.home_tcp_B takes 2 numbers, the arm drawn by sim.draw_arm") {
@@ -317,8 +318,11 @@ TEST_CASE("Config: camera.board_grid is true or false and not with corners, came
 
 TEST_CASE("Config: sim.physics switches the world to physics, and a bad body or friction is refused by name") {
   const AppConfig d = AppConfig::defaults();
-  CHECK_FALSE(d.sim.physics_enabled);
-  CHECK_FALSE(chessarm::app::sim_physics_config(d).has_value());
+  CHECK(d.sim.physics_enabled);
+  CHECK(chessarm::app::sim_physics_config(d).has_value());
+  const AppConfig off =
+      AppConfig::load(write_config("physics_off.yaml", "sim:\n  physics:\n    enabled: false\n"));
+  CHECK_FALSE(chessarm::app::sim_physics_config(off).has_value());
   const std::string on = write_config(
       "physics_on.yaml",
       "sim:\n  physics:\n    enabled: true\n    friction_felt: 0.4\n    piece_mass_kg: {king: 0.03}\n");

@@ -211,10 +211,13 @@ TEST_CASE("Play: engine crash, serial garble, a covered tag and a knocked-over p
   check_record(d / "game");
 }
 
+// The rule world (sim.physics.enabled: false) tips the arm's piece over with its middle on its
+// own square; the physical world's tip is physics' (the physical game below).
 TEST_CASE("Play: a start set up with two pieces swapped, then a piece tipped over on its own square, are reported and fixed before the game goes on") {
   const fs::path d = scratch("tip");
-  const Run r = run(game_args(d, {"--max-plies", "3", "--inject", "setup-swap@1", "--inject",
-                                  "tip@2"}),
+  std::ofstream(d / "rules.yaml") << "sim:\n  physics:\n    enabled: false\n";
+  const Run r = run(game_args(d, {"--max-plies", "3", "--config", (d / "rules.yaml").string(),
+                                  "--inject", "setup-swap@1", "--inject", "tip@2"}),
                     d / "log.txt");
   INFO(r.output);
   REQUIRE(r.exit_code == 5);  // the ply limit, after 3 plies

@@ -96,9 +96,9 @@ struct HandEyeSettings {
 
 struct SimSettings {
   unsigned seed = 1;
-  /// The simulated world under Bullet physics (`sim.physics.enabled`; docs/sim_physics.md)
-  /// instead of the geometric grasp and landing rules. Off until the soak runs on it.
-  bool physics_enabled = false;
+  /// The simulated world under Bullet physics (`sim.physics.enabled`; docs/sim_physics.md);
+  /// false: the geometric grasp and landing rules.
+  bool physics_enabled = true;
   /// `sim.physics.*`: masses, frictions, servo force, step; its fingers are planner.gripper's
   /// (sim_physics_config()).
   sim::PhysicsConfig physics;
