@@ -195,15 +195,18 @@ Expected<arm::driver::StreamReport, DriverError> ArmLink::stream(
     return fail(DriverErrorCode::kTrajectoryRejected, "stepper torque: " + t.error().message);
   }
   so.firmware_accel_scale = accel_scale_;
-  arm::JointLimits limits = limits_;
-  limits.acceleration *= accel_scale_;
-  auto r = driver_->stream(trajectory, limits, so);
+  auto r = driver_->stream(trajectory, scaled_limits(limits_, accel_scale_), so);
   feed_world();
   if (r) {
     ++streams_;
     max_tracking_error_rad_ = std::max(max_tracking_error_rad_, r->max_tracking_error_rad);
   }
   return r;
+}
+
+arm::JointLimits scaled_limits(arm::JointLimits limits, double accel_scale) {
+  limits.acceleration *= accel_scale;
+  return limits;
 }
 
 bool ArmLink::set_accel_scale(double scale) {

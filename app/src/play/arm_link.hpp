@@ -21,6 +21,12 @@
 
 namespace chessarm::app {
 
+/// Fault `fling`: the acceleration limits of one move x this.
+inline constexpr double kFlingAccelScale = 4.0;
+
+/// `limits` with the acceleration limits x `accel_scale` (fault `fling`); the rest unchanged.
+arm::JointLimits scaled_limits(arm::JointLimits limits, double accel_scale);
+
 class ArmLink {
  public:
   /// Connects (and in simulation starts the emulator with `initial_q`). `world` may be null
@@ -75,8 +81,11 @@ class ArmLink {
   Expected<Eigen::VectorXd, arm::driver::DriverError> settle(double timeout_s = 5.0);
   /// Fault `fling` (simulation only): the emulated firmware ramps at `scale` x its
   /// JOINT_MAX_ACCEL and the streamed trajectories are checked against and streamed at
-  /// `scale` x the joints' acceleration limits, until set back to 1. False without an emulator.
+  /// `scale` x the joints' acceleration limits (scaled_limits), until set back to 1. False
+  /// without an emulator.
   bool set_accel_scale(double scale);
+  /// The scale set_accel_scale set (1 unless a `fling` move is under way).
+  double accel_scale() const { return accel_scale_; }
 
  private:
   ArmLink() = default;

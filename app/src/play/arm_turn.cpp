@@ -58,8 +58,6 @@ bool inject_loose(PlayContext& c, int ply) {
 /// --inject fling (physical world): one move planned, checked and streamed at 4x the joints'
 /// acceleration limits, the emulated firmware ramping 4x harder for it; the planner's stepper
 /// torque constraint and the torque check before streaming still hold.
-constexpr double kFlingAccelScale = 4.0;
-
 bool inject_fling(PlayContext& c, int ply) {
   if (!c.fault_at("fling", ply) || !c.world || !c.world->physical()) return false;
   if (!c.arm->set_accel_scale(kFlingAccelScale)) return false;
@@ -68,17 +66,35 @@ bool inject_fling(PlayContext& c, int ply) {
   return true;
 }
 
+/// The move's faults `loose` and `fling` (grip scale, acceleration scale) back to 1 once the
+/// move is streamed (end()), or on any other way out of the arm's ply, an exception included.
+class MoveFaults {
+ public:
+  explicit MoveFaults(PlayContext& c) : c_(c) {}
+  MoveFaults(const MoveFaults&) = delete;
+  MoveFaults& operator=(const MoveFaults&) = delete;
+  ~MoveFaults() { end(); }
+  void end() {
+    if (loose && c_.world) c_.world->set_grip_scale(1.0);
+    if (fling) c_.arm->set_accel_scale(1.0);
+    loose = fling = false;
+  }
+  bool loose = false;
+  bool fling = false;
+
+ private:
+  PlayContext& c_;
+};
+
 }  // namespace
 
 planner::MovePlan plan_checked(PlayContext& c, const Position& before,
-                               const engine::SearchResult& r, const Eigen::VectorXd& q,
-                               double accel_scale) {
+                               const engine::SearchResult& r, const Eigen::VectorXd& q) {
+  const double accel_scale = c.arm->accel_scale();
   planner::PlannerConfig scaled;
   if (accel_scale != 1.0) {
     scaled = c.pcfg;
-    arm::JointLimits limits = scaled.model.limits();
-    limits.acceleration *= accel_scale;
-    scaled.model.set_limits(limits);
+    scaled.model.set_limits(scaled_limits(scaled.model.limits(), accel_scale));
   }
   const planner::PlannerConfig& pcfg = accel_scale != 1.0 ? scaled : c.pcfg;
   auto plan = planner::plan_move(pcfg, before, r.move, q);
@@ -105,8 +121,9 @@ std::optional<std::string> arm_turn(PlayContext& c, int ply) {
   auto t0 = Clock::now();
   auto q = c.arm->q();
   if (!q) throw PlayAbort{kPlayFailed, "arm: " + q.error().message};
-  const bool fling = inject_fling(c, ply);
-  const planner::MovePlan plan = plan_checked(c, before, r, *q, fling ? kFlingAccelScale : 1.0);
+  MoveFaults faults(c);
+  faults.fling = inject_fling(c, ply);
+  const planner::MovePlan plan = plan_checked(c, before, r, *q);
   c.timings["plan_s"] = seconds_since(t0);
   c.timings["arm_s"] = plan.total_arm_time_s;
   c.diagnostics["plan"] = {{"steps", plan.steps.size()},
@@ -122,10 +139,9 @@ std::optional<std::string> arm_turn(PlayContext& c, int ply) {
   const auto t_exec = Clock::now();
   double stream_s = 0;
   if (c.world) c.world->mark_displacements();
-  const bool loose = inject_loose(c, ply);
+  faults.loose = inject_loose(c, ply);
   execute(c, plan, *q, before, stream_s);
-  if (loose) c.world->set_grip_scale(1.0);
-  if (fling) c.arm->set_accel_scale(1.0);
+  faults.end();
   c.timings["stream_wall_s"] = stream_s;
   c.timings["execute_wall_s"] = seconds_since(t_exec);
   if (!plan.person_request.empty()) {

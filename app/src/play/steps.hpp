@@ -83,10 +83,10 @@ engine::SearchResult engine_turn(PlayContext& c, int ply);
 
 // ---------------------------------------------------------------- arm motion (motion.cpp)
 /// Plans the arm's move from `q` and re-checks the plan (planner::verify) with the joints'
-/// acceleration limits x `accel_scale` (fault `fling`: 4); emits nothing.
+/// acceleration limits x the arm's accel_scale() (fault `fling`: 4, scaled_limits); emits
+/// nothing.
 planner::MovePlan plan_checked(PlayContext& c, const board::Position& before,
-                               const engine::SearchResult& r, const Eigen::VectorXd& q,
-                               double accel_scale = 1.0);
+                               const engine::SearchResult& r, const Eigen::VectorXd& q);
 /// Executes a checked plan step by step (StreamProgress); on a link fault stops, recovers
 /// (recover_arm) and continues the interrupted step from where the arm stopped
 /// (planner::resume_plan, logged as a "resume" motion). Adds the streaming wall time to
