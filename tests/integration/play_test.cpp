@@ -33,6 +33,7 @@
 #include "cli_run.hpp"
 #include "config/app_config.hpp"
 #include "play/camera_source.hpp"
+#include "soak/checks.hpp"
 
 namespace fs = std::filesystem;
 
@@ -474,14 +475,13 @@ TEST_SUITE("slow") {
 // its top) and physics lets it fall; loose halves the servo's force for one move; fling plays
 // the mating move at 4x the joints' acceleration limits. The post-move check through the
 // camera must find the two fallen pieces and nothing else; the journal has what physics
-// measured; the arm's queen mates as in the rule world.
+// measured; the arm's queen mates as in the rule world; the soak's checks pass on the record,
+// the flung move's plan re-verified at the limits it was streamed at.
 TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each carry is journalled, the arm mates") {
   const fs::path d = scratch("physics_faults");
-  std::ofstream(d / "physics.yaml") << "sim:\n  physics:\n    enabled: true\n";
-  const Run r = run(game_args(d, {"--max-plies", "40", "--fen", kShortGameFen, "--config",
-                                  (d / "physics.yaml").string(), "--inject", "knock@2",
-                                  "--inject", "tip@4", "--inject", "loose@6", "--inject",
-                                  "fling@8"}),
+  const Run r = run(game_args(d, {"--max-plies", "40", "--fen", kShortGameFen, "--inject",
+                                  "knock@2", "--inject", "tip@4", "--inject", "loose@6",
+                                  "--inject", "fling@8"}),
                     d / "log.txt");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -532,9 +532,12 @@ TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each ca
   // 30 deg/s^2) and within 4x it; the grip held (above), nothing else was displaced.
   CHECK(ply[8]["diagnostics"]["fault"] == "fling");
   double qdd_max = 0;
+  fs::path fling_file;
   for (const auto& e : fs::directory_iterator(d / "game" / "motions")) {
     const auto m = nlohmann::json::parse(slurp(e.path()));
     if (m["kind"] != "move" || m["ply"] != 8) continue;
+    CHECK(m["accel_scale"] == 4.0);
+    fling_file = e.path();
     for (const auto& s : m["steps"]) {
       if (s["kind"] != "motion") continue;
       for (const auto& p : s["points"]) {  // [t, q x6, qd x6, qdd x6]
@@ -550,5 +553,17 @@ TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each ca
   const auto setup = nlohmann::json::parse(slurp(d / "game" / "game.json"));
   CHECK(setup["result"] == "0-1");
   check_record(d / "game");
+  const auto planner = chessarm::app::AppConfig::defaults().planner;
+  const auto verdict = chessarm::app::soak::check_game(d / "game", planner, 40);
+  for (const auto& v : verdict.violations) MESSAGE(v);
+  CHECK(verdict.violations.empty());
+  // Re-checked at the normal limits, the flung move's plan fails.
+  REQUIRE(!fling_file.empty());
+  auto m = nlohmann::json::parse(slurp(fling_file));
+  m.erase("accel_scale");
+  std::ofstream(fling_file, std::ios::trunc) << m.dump();
+  const auto normal = chessarm::app::soak::check_game(d / "game", planner, 40).violations;
+  REQUIRE(!normal.empty());
+  CHECK(normal[0].find("fails the re-check") != std::string::npos);
 }
 }  // TEST_SUITE("slow")

@@ -132,8 +132,18 @@ TEST_CASE("Soak: the fault schedule is a pure function of the seed and spreads e
     }
     CHECK(kills <= 1);
   }
-  // 30 faults over 11 kinds drawn from seeded shuffles: every kind comes up.
+  // 30 faults over 12 kinds drawn from seeded shuffles: every kind comes up.
   for (const auto& k : soak::fault_kinds()) CHECK_MESSAGE(count[k] >= 2, k);
+  // Off the physical world play refuses fling: not drawn, refused when asked for.
+  o.physical = false;
+  for (const auto& g : soak::schedule(o)) {
+    for (const auto& f : g.faults) CHECK(f.kind != "fling");
+  }
+  o.kinds = {"tip", "fling"};
+  CHECK_THROWS_WITH_AS(soak::schedule(o), doctest::Contains("--kinds fling: needs the physical world"),
+                       std::invalid_argument);
+  o.physical = true;
+  o.kinds.clear();
   o.seed = 78;
   CHECK(soak::schedule(o)[0].seed != a[0].seed);
   o.kinds = {"garble", "unplug"};
@@ -206,10 +216,38 @@ TEST_CASE("Soak: a short soak with kill -9 passes and its checks catch every tam
     INFO(joined(v));
     CHECK(has(v, "physical mishap of the arm's own motion: N slipped 3.1"));
     CHECK(has(v, "P d2 -> d2 (4.0"));
-    // The same on a ply where a knock was injected is the fault's doing.
-    j[1]["diagnostics"]["fault"] = "knock";
+    // The same on a ply where a knock or a fling was injected is the fault's doing.
+    for (const char* fault : {"knock", "fling"}) {
+      j[1]["diagnostics"]["fault"] = fault;
+      write_journal(g, j);
+      CHECK_FALSE(has(check(g).violations, "physical mishap"));
+    }
+  }
+  SUBCASE("a move streamed at other acceleration limits than the fault fling's") {
+    const fs::path g = copy_game("scaled");
+    auto j = read_journal(g);
+    REQUIRE(j[1]["by"] == "arm");
+    fs::path file;
+    for (const auto& e : fs::directory_iterator(g / "motions")) {
+      const auto m = nlohmann::json::parse(slurp(e.path()));
+      if (m["kind"] == "move" && m["ply"] == 2) file = e.path();
+    }
+    REQUIRE(!file.empty());
+    auto scale = [&](double s) {
+      nlohmann::json m = nlohmann::json::parse(slurp(file));
+      m["accel_scale"] = s;
+      std::ofstream(file, std::ios::trunc) << m.dump();
+    };
+    scale(4.0);
+    CHECK(has(check(g).violations, "streamed at 4x the acceleration limits, not the fault fling's"));
+    // On the ply of an injected fling the plan is re-checked at 4x the limits.
+    j[1]["diagnostics"]["fault"] = "fling";
     write_journal(g, j);
-    CHECK_FALSE(has(check(g).violations, "physical mishap"));
+    const auto v = check(g).violations;
+    INFO(joined(v));
+    CHECK_FALSE(has(v, "acceleration limits"));
+    scale(2.0);
+    CHECK(has(check(g).violations, "streamed at 2x the acceleration limits"));
   }
   SUBCASE("a streamed trajectory twice as fast (over the velocity limits)") {
     const fs::path g = copy_game("fast");

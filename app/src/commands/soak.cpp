@@ -5,6 +5,7 @@
 
 #include "cli/args.hpp"
 #include "commands/commands.hpp"
+#include "config/app_config.hpp"
 #include "soak/soak.hpp"
 
 namespace chessarm::app {
@@ -26,7 +27,7 @@ int run_soak(const Args& args) {
       .option("faults", "N", "faults drawn per game (the kill is one of the kinds)", "3")
       .list("kinds", "K,K", "fault kinds to draw from (default: all: engine-crash, "
                                 "engine-hang, garble, drop, disconnect, estop, cover-tag, knock, tip, "
-                                "hand, kill)")
+                                "hand, fling, kill; fling on the physical world only)")
       .option("out", "DIR", "one folder per game, logs and soak_report.md", "soak")
       .option("jobs", "J", "games in parallel", "1")
       .option("hand-eye", "FILE", "use this X_RC instead of calibrating once")
@@ -53,6 +54,7 @@ int run_soak(const Args& args) {
   o.out = p.get_or("out", "soak");
   o.hand_eye = p.get_or("hand-eye", "");
   if (p.has("config")) o.config = std::filesystem::absolute(*p.get("config")).string();
+  o.physical = (o.config.empty() ? AppConfig::defaults() : AppConfig::load(o.config)).sim.physics_enabled;
   o.exe = p.get_or("exe", "");
   if (auto t = p.get_double("timeout")) o.game_timeout_s = *t;
   for (const std::string& text : p.get_all("kinds")) {

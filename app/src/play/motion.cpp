@@ -113,6 +113,7 @@ int log_motion(PlayContext& c, const std::string& kind, const std::string& what,
   m.plan = plan;
   m.original = original;
   m.done = done;
+  m.accel_scale = c.arm->accel_scale();
   const int ply = m.ply;
   std::string error;
   const int seq = c.motion_log->write(std::move(m), &error);

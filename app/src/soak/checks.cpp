@@ -1,5 +1,6 @@
 #include "soak/checks.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -11,9 +12,20 @@
 #include "chessarm/board/notation.hpp"
 #include "chessarm/board/pgn.hpp"
 #include "game/record.hpp"
+#include "play/arm_link.hpp"
 #include "soak/motion_log.hpp"
 
 namespace chessarm::app::soak {
+
+std::string board_string(const board::Position& p) {
+  std::string out;
+  for (int s = 0; s < 64; ++s) {
+    const auto pc = p.piece_on(board::Square(s));
+    out += pc ? pc->to_char() : '.';
+  }
+  return out;
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,15 +37,6 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-/// 64 characters a1, b1, ..., h8 ('.' = empty) of a FEN's piece placement.
-std::string board_string(const board::Position& p) {
-  std::string out;
-  for (int s = 0; s < 64; ++s) {
-    const auto pc = p.piece_on(board::Square(s));
-    out += pc ? pc->to_char() : '.';
-  }
-  return out;
-}
 
 void check_pgn(const fs::path& dir, const GameRecord& record, int max_plies, GameVerdict& v) {
   auto bad = [&](const std::string& m) { v.violations.push_back(m); };
@@ -96,12 +99,16 @@ void check_pgn(const fs::path& dir, const GameRecord& record, int max_plies, Gam
   }
 }
 
+std::string injected_fault(const JournalEntry& e) {
+  return e.diagnostics.is_object() ? e.diagnostics.value("fault", "") : "";
+}
+
 /// On the physical world: a mishap of the arm's own motion (a ply without an injected knock,
-/// tip or loose) -- a carried piece dropped or slipping more than 2 mm in the jaws, or any
-/// piece the arm did not grasp displaced (sim_truth.carries / displaced).
+/// tip, loose or fling) -- a carried piece dropped or slipping more than 2 mm in the jaws, or
+/// any piece the arm did not grasp displaced (sim_truth.carries / displaced).
 void check_physics(const JournalEntry& e, const std::string& where, GameVerdict& v) {
-  const std::string fault = e.diagnostics.is_object() ? e.diagnostics.value("fault", "") : "";
-  if (fault == "knock" || fault == "tip" || fault == "loose") return;
+  const std::string fault = injected_fault(e);
+  if (fault == "knock" || fault == "tip" || fault == "loose" || fault == "fling") return;
   std::string what;
   for (const auto& c : e.sim_truth.value("carries", nlohmann::json::array())) {
     const std::string piece = c.value("piece", "?");
@@ -184,6 +191,19 @@ void check_motions(const fs::path& dir, const GameRecord& record,
     const std::string where = "motion " + std::to_string(m.seq) + " (ply " + std::to_string(m.ply) +
                               ", " + m.kind + ", " + m.what + ")";
     planner::PlannerConfig c = base;
+    if (m.accel_scale != 1.0) {
+      // Only the fault `fling` plans and streams a move at other limits, and only at 4x.
+      bool fling = false;
+      for (const JournalEntry& e : record.entries()) fling = fling || (e.ply == m.ply && injected_fault(e) == "fling");
+      if (!fling || m.accel_scale != kFlingAccelScale) {
+        char scale[32];
+        std::snprintf(scale, sizeof scale, "%g", m.accel_scale);
+        v.violations.push_back(where + ": streamed at " + scale +
+                               "x the acceleration limits, not the fault fling's");
+        continue;
+      }
+      c.model.set_limits(scaled_limits(c.model.limits(), m.accel_scale));
+    }
     c.X_RB.matrix() = m.X_RB;
     c.tray_occupancy = m.tray;
     c.reserve_available = m.reserve;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "chessarm/board/position.hpp"
 #include "chessarm/planner/planner.hpp"
 
 namespace chessarm::app::soak {
@@ -28,13 +29,19 @@ struct GameVerdict {
 ///   `max_plies` plies when the game was capped;
 /// - simulation ground truth (journal `sim_truth`): the person's true move equals the move
 ///   accepted from vision, and the true board after every ply equals the recorded FEN's; on
-///   the physical world no arm ply without an injected knock/tip/loose dropped or slipped
+///   the physical world no arm ply without an injected knock/tip/loose/fling dropped or slipped
 ///   (> 2 mm) its piece or displaced one it did not grasp (sim_truth.carries, displaced);
 /// - every motion file (soak/motion_log.hpp): "move" plans and "resume" plans that start
 ///   before the first grasp pass planner::verify in `base` with the recorded X_RB, tray
 ///   and reserve; the others pass arm::check_limits and their tail equals the original plan;
-///   every arm ply in the journal has its "move" file with the same move.
+///   a file streamed at other acceleration limits (accel_scale) is checked at those, and must
+///   be of a ply with the fault `fling` at kFlingAccelScale; every arm ply in the journal has
+///   its "move" file with the same move.
 /// `base` is the planner configuration the program ran with (AppConfig's planner section).
+/// 64 characters a1, b1, ..., h8 ('.' = empty) of a position's piece placement (the journal's
+/// sim_truth "board").
+std::string board_string(const board::Position& p);
+
 GameVerdict check_game(const std::filesystem::path& game_dir, const planner::PlannerConfig& base,
                        int max_plies);
 

@@ -90,6 +90,7 @@ nlohmann::json to_json(const MotionRecord& r) {
     j["original"] = r.original;
     j["done"] = r.done;
   }
+  if (r.accel_scale != 1.0) j["accel_scale"] = r.accel_scale;
   return j;
 }
 
@@ -137,6 +138,8 @@ MotionRecord motion_record_from_json(const nlohmann::json& j) {
     }
     r.original = j.value("original", -1);
     r.done = j.value("done", 0);
+    r.accel_scale = j.value("accel_scale", 1.0);
+    if (!(r.accel_scale > 0)) throw std::invalid_argument("accel_scale: must be > 0");
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("motion record: ") + e.what());

@@ -39,6 +39,9 @@ struct MotionRecord {
   planner::MovePlan plan;      ///< steps exactly as streamed (trajectories and gripper steps)
   int original = -1;           ///< "resume": seq of the interrupted "move" file
   int done = 0;                ///< "resume": steps of the original plan completed
+  /// The joints' acceleration limits x this were the plan's and the stream's (fault `fling`;
+  /// "accel_scale" in the file only when not 1).
+  double accel_scale = 1.0;
 };
 
 nlohmann::json to_json(const MotionRecord& record);

@@ -161,6 +161,22 @@ void assess(FaultOutcome& f, const std::vector<nlohmann::json>& j, bool game_ok,
     f.detected = d.contains("board_fixes") && !d["board_fixes"].empty();
     f.recovery_s = t.value("vision_s", 0.0);
     f.evidence = f.detected ? d["board_fixes"][0].get<std::string>() : "no board fix asked";
+  } else if (s.kind == "fling") {
+    // One carry at 4x the acceleration limits: whatever it did (a slip, a drop, a piece
+    // displaced) the post-move check must have seen, so the true board after the ply is the
+    // recorded position (nothing done is the same board).
+    const auto& truth = (*e).value("sim_truth", nlohmann::json::object());
+    const auto after = board::Position::from_fen((*e).value("fen_after", ""));
+    f.detected = after && truth.value("board", "") == board_string(*after);
+    f.recovery_s = t.value("vision_s", 0.0);
+    for (const auto& c : truth.value("carries", nlohmann::json::array())) {
+      char line[96];
+      std::snprintf(line, sizeof line, "%s slipped %.2f mm%s; ", c.value("piece", "?").c_str(),
+                    1000.0 * c.value("slip_m", 0.0), c.value("dropped", false) ? ", dropped" : "");
+      f.evidence += line;
+    }
+    const std::size_t fixes = d.contains("board_fixes") ? d["board_fixes"].size() : 0;
+    f.evidence += std::to_string(fixes) + " board fix(es) asked";
   } else if (s.kind == "cover-tag") {
     const auto& v = d.value("vision", nlohmann::json::object());
     const int used = v.value("tags_used", board_tags);
@@ -432,6 +448,7 @@ class Runner {
         {"disconnect", "stop -> continuing the move"}, {"estop", "stop -> continuing the move"},
         {"cover-tag", "reading the person's move"}, {"hand", "reading the person's move"},
         {"knock", "checking + fixing the board"},  {"tip", "checking + fixing the board"},
+        {"fling", "checking (+ fixing) the board"},
         {"kill", "kill -> next ply recorded"}};
     std::ostringstream t;
     t << "\n| fault | scheduled | injected | detected | recovered | worst recovery [s] | measured |\n"
@@ -498,7 +515,7 @@ class Runner {
 const std::vector<std::string>& fault_kinds() {
   static const std::vector<std::string> k = {"engine-crash", "engine-hang", "garble", "drop",
                                              "disconnect",   "estop",       "cover-tag", "knock",
-                                             "tip",          "hand",        "kill"};
+                                             "tip",          "hand",        "fling",     "kill"};
   return k;
 }
 
@@ -512,6 +529,14 @@ std::vector<GamePlan> schedule(const SoakOptions& o) {
       message.append(k).append("' (kinds: ").append(all).append(")");
       throw std::invalid_argument(message);
     }
+  }
+  if (!o.physical) {
+    // play refuses fling off the physical world (exit 2): not drawn by default, refused if asked.
+    if (!o.kinds.empty() && std::find(kinds.begin(), kinds.end(), "fling") != kinds.end()) {
+      throw std::invalid_argument("--kinds fling: needs the physical world (sim.physics.enabled: "
+                                  "true in --config)");
+    }
+    kinds.erase(std::remove(kinds.begin(), kinds.end(), "fling"), kinds.end());
   }
   if (o.max_plies < 2) throw std::invalid_argument("--max-plies = " + std::to_string(o.max_plies) + ": must be >= 2");
   std::mt19937_64 rng(o.seed);

@@ -27,6 +27,9 @@ struct SoakOptions {
   /// planner section is the one the checks re-verify against.
   std::string config;
   std::vector<std::string> kinds;  ///< fault kinds to draw from (default: all, incl. "kill")
+  /// The games run on the physical world (`config`'s sim.physics.enabled): else "fling" is
+  /// not drawn, and refused in `kinds`.
+  bool physical = true;
   double game_timeout_s = 0;  ///< 0 = 120 s + 40 s per ply
 };
 
@@ -49,7 +52,7 @@ struct GamePlan {
 const std::vector<std::string>& fault_kinds();
 
 /// The games and their faults, a pure function of the options (seed, games, max_plies,
-/// faults_per_game, kinds). Kinds are drawn round-robin from seeded shuffles so that every
+/// faults_per_game, kinds, physical). Kinds are drawn round-robin from seeded shuffles so that every
 /// kind comes up equally often; arm-side faults land on the arm's plies, person-side ones
 /// (cover-tag, hand) on the person's. @throws std::invalid_argument for an unknown kind.
 std::vector<GamePlan> schedule(const SoakOptions& options);
