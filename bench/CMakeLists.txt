@@ -8,6 +8,10 @@ chessarm_generate_dynamics_sources(_ar4_libm_cpp _ar4_libm_hpp NAMESPACE ar4_mk3
   ROBOT ar4-mk3 OUTPUT_DIR ${PROJECT_BINARY_DIR}/generated LIBM_TRIG)
 chessarm_generate_dynamics_sources(_ar4_base_cpp _ar4_base_hpp NAMESPACE ar4_mk3_base
   ROBOT ar4-mk3 OUTPUT_DIR ${PROJECT_BINARY_DIR}/generated NO_CLONES)
+# ar4_mk3_pruned: the same AR4 with --prune-inertia 1e-6 (docs/arm_dynamics.md "Pruning
+# negligible inertial terms"), next to the exact one.
+chessarm_generate_dynamics_sources(_ar4_pruned_cpp _ar4_pruned_hpp NAMESPACE ar4_mk3_pruned
+  ROBOT ar4-mk3 OUTPUT_DIR ${PROJECT_BINARY_DIR}/generated PRUNE_INERTIA 1e-6)
 # The UR5e-like and Panda-like arms of assets/robots/ (bench/arm_dynamics_arms.cpp), generated
 # with the same CMake function find_package(chessarm) users call.
 chessarm_generate_dynamics(bench_ur5e_dynamics NAMESPACE bench_ur5e
@@ -18,6 +22,7 @@ chessarm_add_bench(arm_dynamics
   SOURCES arm_dynamics.cpp arm_dynamics_arms.cpp arm_dynamics_more.cpp
           ${PROJECT_SOURCE_DIR}/tests/arm/dynamics_kdl.cpp
           ${_ar4_libm_cpp} ${_ar4_libm_hpp} ${_ar4_base_cpp} ${_ar4_base_hpp}
+          ${_ar4_pruned_cpp} ${_ar4_pruned_hpp}
   DEPS chessarm::arm chessarm::arm_generated bench_ur5e_dynamics bench_panda_dynamics orocos-kdl
        urdfdom::urdfdom_model)
 target_include_directories(bench_arm_dynamics PRIVATE ${PROJECT_SOURCE_DIR}/tests/arm

@@ -24,6 +24,7 @@
 #include "chessarm/arm/generated/ar4_mk3.hpp"
 #include "chessarm/arm/generated/ar4_mk3_base.hpp"
 #include "chessarm/arm/generated/ar4_mk3_libm.hpp"
+#include "chessarm/arm/generated/ar4_mk3_pruned.hpp"
 #include "chessarm/arm/kinematics.hpp"
 #include "dynamics_kdl.hpp"
 
@@ -86,6 +87,21 @@ void BM_ID_Generated(benchmark::State& st) {
   for (auto _ : st) {
     const State& s = S[k++ & (kPool - 1)];
     G::inverse_dynamics(s.q, s.qd, s.qdd, tau);
+    benchmark::DoNotOptimize(tau);
+    benchmark::ClobberMemory();
+  }
+}
+
+// The AR4 generated with --prune-inertia 1e-6 (docs/arm_dynamics.md "Pruning negligible
+// inertial terms"): the CAD's products of inertia and COM coordinates below 1e-6 of their
+// link's scale are exact zeros there.
+void BM_ID_Generated_pruned(benchmark::State& st) {
+  const auto& S = states();
+  std::size_t k = 0;
+  double tau[6];
+  for (auto _ : st) {
+    const State& s = S[k++ & (kPool - 1)];
+    chessarm::arm::generated::ar4_mk3_pruned::inverse_dynamics(s.q, s.qd, s.qdd, tau);
     benchmark::DoNotOptimize(tau);
     benchmark::ClobberMemory();
   }
@@ -243,6 +259,7 @@ void BM_FK_KDL(benchmark::State& st) {
 
 BENCHMARK(BM_Trig_6sincos);
 BENCHMARK(BM_ID_Generated);
+BENCHMARK(BM_ID_Generated_pruned);
 BENCHMARK(BM_ID_Generated_baseline);
 BENCHMARK(BM_ID_Generated_libm);
 BENCHMARK(BM_ID_Recursive);
@@ -284,6 +301,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("\nRatios (same run; real time and CPU time):\n");
     ratio("BM_ID_KDL", "BM_ID_Generated");
     ratio("BM_ID_KDL", "BM_ID_Generated_baseline");
+    ratio("BM_ID_Generated", "BM_ID_Generated_pruned");
     ratio("BM_ID_Generated_baseline", "BM_ID_Generated");
     ratio("BM_ID_Generated_libm", "BM_ID_Generated");
     ratio("BM_ID_KDL", "BM_ID_Generated_libm");

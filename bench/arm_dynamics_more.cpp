@@ -9,7 +9,9 @@
 //   BM_Batch_*/N  generated inverse_dynamics_batch over N consecutive states (eight AVX-512
 //                 lanes on this CPU) vs a loop of inverse_dynamics over the same states, its
 //                 four-lane kernel alone (AVX2, x86-64-v3 clone) and the baseline-only build
-//                 (four lanes as SSE2 pairs); the per_state counter is CPU time per state.
+//                 (four lanes as SSE2 pairs); the same two kernels of the AR4 generated with
+//                 --prune-inertia 1e-6 (`_ar4_pruned`); the per_state counter is CPU time per
+//                 state.
 
 #include <benchmark/benchmark.h>
 
@@ -23,6 +25,7 @@
 #include "chessarm/arm/dynamics.hpp"
 #include "chessarm/arm/generated/ar4_mk3.hpp"
 #include "chessarm/arm/generated/ar4_mk3_base.hpp"
+#include "chessarm/arm/generated/ar4_mk3_pruned.hpp"
 #include "chessarm/arm/generated/bench_panda.hpp"
 #include "chessarm/arm/generated/bench_ur5e.hpp"
 #include "chessarm/arm/robot_model.hpp"
@@ -36,6 +39,10 @@ namespace chessarm::arm::generated::ar4_mk3 {
 std::size_t batch_lanes4(std::size_t count, const double* q, const double* qd, const double* qdd,
                          double* tau) noexcept;
 }  // namespace chessarm::arm::generated::ar4_mk3
+namespace chessarm::arm::generated::ar4_mk3_pruned {
+std::size_t batch_lanes4(std::size_t count, const double* q, const double* qd, const double* qdd,
+                         double* tau) noexcept;
+}  // namespace chessarm::arm::generated::ar4_mk3_pruned
 
 namespace {
 
@@ -227,6 +234,18 @@ void batch_avx2(benchmark::State& st, const Arm& a) {
             });
 }
 
+void batch_pruned(benchmark::State& st, const Arm& a) {
+  batch_run(st, a, chessarm::arm::generated::ar4_mk3_pruned::inverse_dynamics_batch);
+}
+
+void batch_avx2_pruned(benchmark::State& st, const Arm& a) {
+  batch_run(st, a,
+            [](int count, const double* q, const double* qd, const double* qdd, double* tau) {
+              chessarm::arm::generated::ar4_mk3_pruned::batch_lanes4(
+                  static_cast<std::size_t>(count), q, qd, qdd, tau);
+            });
+}
+
 void batch_baseline(benchmark::State& st, const Arm& a) {
   batch_run(st, a, chessarm::arm::generated::ar4_mk3_base::inverse_dynamics_batch);
 }
@@ -252,6 +271,14 @@ void batch_baseline(benchmark::State& st, const Arm& a) {
         ->Arg(1024);
     if (a.name == "ar4") {
       benchmark::RegisterBenchmark("BM_Batch_AVX2_ar4", batch_avx2, a)->Arg(4)->Arg(64)->Arg(1024);
+      benchmark::RegisterBenchmark("BM_Batch_Generated_ar4_pruned", batch_pruned, a)
+          ->Arg(4)
+          ->Arg(64)
+          ->Arg(1024);
+      benchmark::RegisterBenchmark("BM_Batch_AVX2_ar4_pruned", batch_avx2_pruned, a)
+          ->Arg(4)
+          ->Arg(64)
+          ->Arg(1024);
       benchmark::RegisterBenchmark("BM_Batch_Baseline_ar4", batch_baseline, a)
           ->Arg(4)
           ->Arg(64)

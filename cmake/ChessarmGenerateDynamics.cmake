@@ -3,7 +3,8 @@
 # chessarm_codegen (target chessarm::codegen after find_package).
 #
 # chessarm_generate_dynamics(<target> NAMESPACE <ns> (URDF <file> [BASE <link>] [TIP <link>] |
-#     ROBOT <ar4-mk1|ar4-mk2|ar4-mk3>) [NOTES <line>...] [LIBM_TRIG] [NO_CLONES])
+#     ROBOT <ar4-mk1|ar4-mk2|ar4-mk3>) [NOTES <line>...] [LIBM_TRIG] [NO_CLONES]
+#     [PRUNE_INERTIA <eps>])
 #   Adds the static library <target> holding the generated functions of one serial arm:
 #   chessarm::arm::generated::<ns>::inverse_dynamics, inverse_dynamics_wrench,
 #   inverse_dynamics_payload, gravity_torques, coriolis, mass_matrix, fk, declared in
@@ -13,6 +14,11 @@
 #   generator's message naming the element and its line -- when the generator already exists
 #   (after find_package); inside the chessarm build it is built first and the check runs at
 #   build time.
+#   PRUNE_INERTIA <eps> (off by default: every inertial term as given): treats as exact zero each
+#   product of inertia below eps times its link's largest principal moment and each centre of
+#   mass coordinate below eps times its link's |c|, eps in (0, 1e-3]; the generator prints the
+#   terms it dropped and lists them in the header (docs/arm_dynamics.md "Pruning negligible
+#   inertial terms"). A bad eps is refused like a bad URDF.
 #
 # chessarm_generate_dynamics_sources(<cpp_var> <hpp_var> NAMESPACE <ns> ... [OUTPUT_DIR <dir>])
 #   The same custom command without the library: returns the generated .cpp and header paths
@@ -34,7 +40,7 @@ function(_chessarm_codegen_program out_var)
 endfunction()
 
 function(chessarm_generate_dynamics_sources cpp_var hpp_var)
-  cmake_parse_arguments(ARG "LIBM_TRIG;NO_CLONES" "NAMESPACE;ROBOT;URDF;BASE;TIP;OUTPUT_DIR"
+  cmake_parse_arguments(ARG "LIBM_TRIG;NO_CLONES" "NAMESPACE;ROBOT;URDF;BASE;TIP;OUTPUT_DIR;PRUNE_INERTIA"
                         "NOTES" ${ARGN})
   if(NOT ARG_NAMESPACE)
     message(FATAL_ERROR "chessarm_generate_dynamics: NAMESPACE is required")
@@ -64,6 +70,12 @@ function(chessarm_generate_dynamics_sources cpp_var hpp_var)
     if(ARG_TIP)
       list(APPEND model_args --tip ${ARG_TIP})
     endif()
+  endif()
+  if(DEFINED ARG_PRUNE_INERTIA)
+    list(APPEND model_args --prune-inertia "${ARG_PRUNE_INERTIA}")
+  elseif("PRUNE_INERTIA" IN_LIST ARG_KEYWORDS_MISSING_VALUES)
+    message(FATAL_ERROR "chessarm_generate_dynamics(${ARG_NAMESPACE}): PRUNE_INERTIA needs a "
+                        "value (the relative threshold, e.g. 1e-6)")
   endif()
   # Configure-time check of the description, when the generator exists already.
   get_target_property(imported ${gen} IMPORTED)

@@ -8,6 +8,7 @@ add_library(chessarm_arm_codegen STATIC
   ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/expr.cpp
   ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/emit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/generate.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/prune_inertia.cpp
   ${CMAKE_CURRENT_LIST_DIR}/../src/codegen/trig_source.cpp)
 target_include_directories(chessarm_arm_codegen PUBLIC ${CMAKE_CURRENT_LIST_DIR}/../src)
 target_link_libraries(chessarm_arm_codegen PUBLIC chessarm::arm)

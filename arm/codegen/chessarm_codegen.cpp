@@ -4,8 +4,10 @@
 //
 //   chessarm_codegen (--robot ar4-mk3 | --urdf FILE [--base LINK] [--tip LINK])
 //                    --namespace NAME --out-cpp FILE --out-hpp FILE [--header-note TEXT]...
-//                    [--gravity GX,GY,GZ] [--libm-trig] [--no-clones] [--stats]
+//                    [--gravity GX,GY,GZ] [--libm-trig] [--no-clones] [--prune-inertia EPS]
+//                    [--stats]
 //   chessarm_codegen --check (--robot ... | --urdf FILE [--base LINK] [--tip LINK])
+//                    [--prune-inertia EPS]
 //
 // --out-hpp is the documented, self-contained header the .cpp includes (the build installs the
 // AR4 ones as chessarm/arm/generated/ar4_mk{1,2,3}.hpp); each --header-note adds a line to its
@@ -14,7 +16,10 @@
 // --check only reads the description and builds the model (exit 0, or 2 with the error naming
 // the element and its line): the configure-time check of chessarm_generate_dynamics.
 // --no-clones leaves out the x86-64-v3 (AVX2 + FMA) clones with runtime dispatch, so the code
-// is baseline x86-64 only (to measure what FMA gives). Files are only
+// is baseline x86-64 only (to measure what FMA gives). --prune-inertia EPS (off by default)
+// treats as exact zero each product of inertia below EPS times its link's largest principal
+// moment and each COM coordinate below EPS times its link's |c| (codegen/prune_inertia.hpp);
+// the terms dropped are printed and listed in the header's file comment. Files are only
 // rewritten when their content changes, so an unchanged model does not trigger a recompile.
 // Exit codes: 0 ok, 1 failed to write, 2 bad arguments or invalid robot description.
 
@@ -30,6 +35,7 @@
 #include "chessarm/arm/dynamics.hpp"
 #include "chessarm/arm/robot_model.hpp"
 #include "codegen/generate.hpp"
+#include "codegen/prune_inertia.hpp"
 #include "urdf_reader.hpp"
 
 namespace {
@@ -81,7 +87,8 @@ void require_inertials(const std::string& path, const chessarm::arm::RobotModel&
 
 int main(int argc, char** argv) {
   using namespace chessarm::arm;
-  std::string robot, urdf, base, tip, ns, out_cpp, out_hpp, gravity;
+  std::string robot, urdf, base, tip, ns, out_cpp, out_hpp, gravity, prune;
+  bool prune_given = false;
   std::vector<std::string> header_notes;
   bool stats = false;
   bool libm_trig = false;
@@ -107,6 +114,10 @@ int main(int argc, char** argv) {
       }
     }
     else if (a == "--gravity") gravity = value();
+    else if (a == "--prune-inertia") {
+      prune = value();
+      prune_given = true;
+    }
     else if (a == "--stats") stats = true;
     else if (a == "--libm-trig") libm_trig = true;
     else if (a == "--no-clones") no_clones = true;
@@ -146,6 +157,18 @@ int main(int argc, char** argv) {
       require_inertials(urdf, m);
       return m;
     }();
+    std::vector<codegen::PrunedTerm> pruned;
+    if (prune_given) {
+      const double eps = codegen::parse_prune_eps(prune);
+      pruned = codegen::prune_inertia(model, eps);
+      const std::string head = "inertial terms treated as zero (--prune-inertia " + prune +
+                               "; relative to the link's own scale): " +
+                               std::to_string(pruned.size());
+      options.header_notes.push_back(head);
+      for (const auto& t : pruned) options.header_notes.push_back("  " + codegen::describe(t));
+      std::printf("chessarm_codegen: %s: %s\n", options.source_description.c_str(), head.c_str());
+      for (const auto& t : pruned) std::printf("  %s\n", codegen::describe(t).c_str());
+    }
     const Dynamics dyn(model);
     if (check) {
       std::printf("chessarm_codegen: %s: a serial chain of %d joints, ok\n",

@@ -9,6 +9,9 @@ foreach(_arm ur5e panda)
     URDF ${PROJECT_SOURCE_DIR}/assets/robots/${_arm}_dh.urdf TIP flange
     OUTPUT_DIR ${PROJECT_BINARY_DIR}/generated)
 endforeach()
+# The AR4 MK3 with --prune-inertia 1e-6 (dynamics_prune_test.cpp).
+chessarm_generate_dynamics_sources(_dyn_ar4_pruned_cpp _dyn_ar4_pruned_hpp NAMESPACE dyn_ar4_pruned
+  ROBOT ar4-mk3 PRUNE_INERTIA 1e-6 OUTPUT_DIR ${PROJECT_BINARY_DIR}/generated)
 chessarm_add_test(arm
   SOURCES
     driver_transport_test.cpp
@@ -22,6 +25,7 @@ chessarm_add_test(arm
     dynamics_codegen_test.cpp
     dynamics_codegen_more_test.cpp
     dynamics_payload_test.cpp
+    dynamics_prune_test.cpp
     dynamics_controller_test.cpp
     dynamics_kdl.cpp
     kinematics_model_test.cpp
@@ -30,6 +34,7 @@ chessarm_add_test(arm
     urdf_reader_test.cpp
     ${_dyn_arm7_cpp} ${_dyn_arm7_hpp}
     ${_dyn_ur5e_cpp} ${_dyn_ur5e_hpp} ${_dyn_panda_cpp} ${_dyn_panda_hpp}
+    ${_dyn_ar4_pruned_cpp} ${_dyn_ar4_pruned_hpp}
   DEPS chessarm::arm chessarm::arm_emulator chessarm::arm_generated chessarm_arm_codegen orocos-kdl urdfdom::urdfdom_model
 )
 target_include_directories(test_arm PRIVATE ${PROJECT_BINARY_DIR}/generated)
