@@ -161,9 +161,10 @@ int main(int argc, char** argv) {
     if (prune_given) {
       const double eps = codegen::parse_prune_eps(prune);
       pruned = codegen::prune_inertia(model, eps);
-      const std::string head = "inertial terms treated as zero (--prune-inertia " + prune +
-                               "; relative to the link's own scale): " +
-                               std::to_string(pruned.size());
+      const std::string head =
+          "inertial terms treated as zero (--prune-inertia " + prune +
+          ", relative to each link's own scale; the model computed is the description with "
+          "these zero): " + std::to_string(pruned.size());
       options.header_notes.push_back(head);
       for (const auto& t : pruned) options.header_notes.push_back("  " + codegen::describe(t));
       std::printf("chessarm_codegen: %s: %s\n", options.source_description.c_str(), head.c_str());
