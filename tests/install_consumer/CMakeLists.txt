@@ -18,6 +18,11 @@ chessarm_generate_dynamics(panda_dynamics NAMESPACE panda URDF ${robots}/panda_d
 if(CHESSARM_CONSUMER_BAD_URDF)
   chessarm_generate_dynamics(bad_dynamics NAMESPACE bad URDF ${CHESSARM_CONSUMER_BAD_URDF})
 endif()
+# ... and with a bad PRUNE_INERTIA value: the configure step must stop, naming the option.
+if(DEFINED CHESSARM_CONSUMER_BAD_PRUNE)
+  chessarm_generate_dynamics(bad_prune NAMESPACE bad_prune URDF ${robots}/ur5e_dh.urdf TIP flange
+                             PRUNE_INERTIA ${CHESSARM_CONSUMER_BAD_PRUNE})
+endif()
 
 add_executable(consumer main.cpp arm_generated.cpp other_arms.cpp)
 target_link_libraries(consumer PRIVATE chessarm::board chessarm::arm chessarm::arm_generated
