@@ -60,6 +60,7 @@ add_library(chessarm_app STATIC
   src/web/replay.cpp
   src/web/server.cpp
   src/commands/soak.cpp
+  src/soak/assess.cpp
   src/soak/motion_log.cpp
   src/soak/checks.cpp
   src/soak/process.cpp
