@@ -210,12 +210,17 @@ void PhysicalWorld::move_tool(double t_s, const Eigen::Isometry3d& X_new) {
   const Eigen::Isometry3d X_from = X_BG_;
   const bool still = (X_new.translation() - X_from.translation()).norm() < 1e-7 &&
                      Eigen::AngleAxisd(X_from.linear().transpose() * X_new.linear()).angle() < 1e-7;
+  // The world stands at arm_t_s_ - debt: step i ends at arm_t_s_ + i dt - debt, in
+  // (arm_t_s_, t_s], and the palm is where the arm was then. (Placing it by i dt / span alone
+  // put it up to one step's travel ahead by an amount that varied with the samples' timing: a
+  // velocity jitter of about travel per step / step, tens of m/s^2 at carry speed.)
+  const double debt = arm_time_debt_s_;
   arm_time_debt_s_ += span;
   const int n = static_cast<int>(std::floor(arm_time_debt_s_ / dt));
   arm_time_debt_s_ -= n * dt;
   for (int i = 1; i <= n; ++i) {
     if (still && (i * dt > kMaxIdleStepsS || physics_->at_rest())) break;
-    physics_->set_tool(lerp(X_from, X_new, std::min(1.0, i * dt / span)));
+    physics_->set_tool(lerp(X_from, X_new, std::clamp((i * dt - debt) / span, 0.0, 1.0)));
     step_once();
   }
   X_BG_ = X_new;

@@ -1,9 +1,14 @@
 // A held piece stays where the fingers hold it: static friction at the pads, no creep
-// (docs/sim_physics.md "Grip"). Without the fingers' friction anchors both cases fail: the
-// knight crept 1.2 mm in the carries, the pawn 2.9 mm under the jitter.
+// (docs/sim_physics.md "Grip"). Without the fingers' friction anchors the first two cases fail:
+// the knight crept 1.2 mm in the carries, the pawn 2.9 mm under the jitter. With the palm placed
+// by the samples' count instead of by each physics step's time the third fails: the king slipped
+// 1.0 mm under irregularly timed samples.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <random>
 
 #include "sim_test_util.hpp"
 
@@ -61,6 +66,28 @@ TEST_CASE("PhysicalWorld: a held piece does not creep in the jaws (carries along
       const double a = i == 2500 ? 0.0 : (i % 2 == 1 ? 0.01 : -0.01);
       X.linear() = X0.linear() * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).matrix();
       w.move_tool(t + i * 0.002, X);
+    }
+    CHECK(w.held().has_value());
+    CHECK(w.carry().slip_m < 0.0005);
+  }
+  SUBCASE("the e1 king carried 10 cm and back, its samples 0.3-6 ms apart as an emulator's wake-ups") {
+    sim::PhysicalWorld w = sim::test::make_world();
+    w.reset(board::Position::start());
+    double t = 0;
+    const Eigen::Isometry3d X0 = grasp_and_lift(w, "e1", t);
+    // Samples of a smooth path at irregular times: the palm must be where the path is at each
+    // physics step's time, whatever the samples' spacing.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> gap(0.0003, 0.006);
+    for (int r = 0; r < 2; ++r) {
+      const double t0 = t, seconds = 1.2;
+      while (t < t0 + seconds) {
+        t = std::min(t0 + seconds, t + gap(rng));
+        const double s = 0.5 - 0.5 * std::cos(std::numbers::pi * (t - t0) / seconds);
+        Eigen::Isometry3d X = X0;
+        X.translation() += X0.linear().col(0) * (r == 0 ? 0.10 * s : 0.10 * (1 - s));  // x_G
+        w.move_tool(t, X);
+      }
     }
     CHECK(w.held().has_value());
     CHECK(w.carry().slip_m < 0.0005);
