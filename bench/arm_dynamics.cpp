@@ -80,54 +80,23 @@ void BM_Trig_6sincos(benchmark::State& st) {
   }
 }
 
-void BM_ID_Generated(benchmark::State& st) {
+// One generated inverse dynamics over the state pool; a template argument, so the call is
+// direct as in the product. Registered below under its variant's name:
+// BM_ID_Generated: the AR4 MK3 as the product builds it.
+// BM_ID_Generated_pruned: generated with --prune-inertia 1e-6 (docs/arm_dynamics.md "Pruning
+//   negligible inertial terms"): the CAD's products of inertia and COM coordinates below 1e-6
+//   of their link's scale are exact zeros there.
+// BM_ID_Generated_baseline: the same code without the x86-64-v3 clones (SSE2, no FMA) only.
+// BM_ID_Generated_libm: the same code with std::sin / std::cos (gcc fuses each pair into one
+//   sincos).
+template <void (*InverseDynamics)(const double*, const double*, const double*, double*) noexcept>
+void BM_ID_GeneratedVariant(benchmark::State& st) {
   const auto& S = states();
   std::size_t k = 0;
   double tau[6];
   for (auto _ : st) {
     const State& s = S[k++ & (kPool - 1)];
-    G::inverse_dynamics(s.q, s.qd, s.qdd, tau);
-    benchmark::DoNotOptimize(tau);
-    benchmark::ClobberMemory();
-  }
-}
-
-// The AR4 generated with --prune-inertia 1e-6 (docs/arm_dynamics.md "Pruning negligible
-// inertial terms"): the CAD's products of inertia and COM coordinates below 1e-6 of their
-// link's scale are exact zeros there.
-void BM_ID_Generated_pruned(benchmark::State& st) {
-  const auto& S = states();
-  std::size_t k = 0;
-  double tau[6];
-  for (auto _ : st) {
-    const State& s = S[k++ & (kPool - 1)];
-    chessarm::arm::generated::ar4_mk3_pruned::inverse_dynamics(s.q, s.qd, s.qdd, tau);
-    benchmark::DoNotOptimize(tau);
-    benchmark::ClobberMemory();
-  }
-}
-
-// The same generated code without the x86-64-v3 clones: baseline x86-64 (SSE2, no FMA) only.
-void BM_ID_Generated_baseline(benchmark::State& st) {
-  const auto& S = states();
-  std::size_t k = 0;
-  double tau[6];
-  for (auto _ : st) {
-    const State& s = S[k++ & (kPool - 1)];
-    chessarm::arm::generated::ar4_mk3_base::inverse_dynamics(s.q, s.qd, s.qdd, tau);
-    benchmark::DoNotOptimize(tau);
-    benchmark::ClobberMemory();
-  }
-}
-
-// The same generated code with std::sin / std::cos (gcc fuses each pair into one sincos).
-void BM_ID_Generated_libm(benchmark::State& st) {
-  const auto& S = states();
-  std::size_t k = 0;
-  double tau[6];
-  for (auto _ : st) {
-    const State& s = S[k++ & (kPool - 1)];
-    chessarm::arm::generated::ar4_mk3_libm::inverse_dynamics(s.q, s.qd, s.qdd, tau);
+    InverseDynamics(s.q, s.qd, s.qdd, tau);
     benchmark::DoNotOptimize(tau);
     benchmark::ClobberMemory();
   }
@@ -258,10 +227,13 @@ void BM_FK_KDL(benchmark::State& st) {
 }
 
 BENCHMARK(BM_Trig_6sincos);
-BENCHMARK(BM_ID_Generated);
-BENCHMARK(BM_ID_Generated_pruned);
-BENCHMARK(BM_ID_Generated_baseline);
-BENCHMARK(BM_ID_Generated_libm);
+BENCHMARK(BM_ID_GeneratedVariant<G::inverse_dynamics>)->Name("BM_ID_Generated");
+BENCHMARK(BM_ID_GeneratedVariant<chessarm::arm::generated::ar4_mk3_pruned::inverse_dynamics>)
+    ->Name("BM_ID_Generated_pruned");
+BENCHMARK(BM_ID_GeneratedVariant<chessarm::arm::generated::ar4_mk3_base::inverse_dynamics>)
+    ->Name("BM_ID_Generated_baseline");
+BENCHMARK(BM_ID_GeneratedVariant<chessarm::arm::generated::ar4_mk3_libm::inverse_dynamics>)
+    ->Name("BM_ID_Generated_libm");
 BENCHMARK(BM_ID_Recursive);
 BENCHMARK(BM_ID_KDL);
 BENCHMARK(BM_Mass_Generated);
