@@ -30,9 +30,9 @@ std::shared_ptr<chessarm::planner::MovePlan> plan() {
       Eigen::VectorXd q = Eigen::VectorXd::Constant(6, 0.3 * std::sin(i * 0.004 + m));
       t.points.push_back({i * 0.01, q, Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(6)});
     }
-    p->steps.push_back({K::kGripper, "open", {}, 0.02, false, 0.0, false});
-    p->steps.push_back({K::kMotion, "transfer", t, 0.0, false, 0.0, false});
-    p->steps.push_back({K::kGripper, "close", {}, 0.012, true, 0.0, false});
+    p->steps.push_back({K::kGripper, "open", {}, 0.02, false, 0.0, false, {}});
+    p->steps.push_back({K::kMotion, "transfer", t, 0.0, false, 0.0, false, {}});
+    p->steps.push_back({K::kGripper, "close", {}, 0.012, true, 0.0, false, {}});
   }
   p->total_arm_time_s = 16;
   return p;

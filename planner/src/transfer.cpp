@@ -294,6 +294,7 @@ Status<PlanError> plan_transfer(Ctx& ctx, const Transfer& tr, double next_open) 
     const int object_id = piece.object_id;
     const Eigen::VectorXd q_grasp = ctx.q;
     add_gripper(ctx, d.grasp_diameter_m, true, "close on the " + from_text);
+    ctx.plan.steps.back().held = from_text;
     ctx.scene.clear_allowed();
     ctx.scene.remove_object(object_id);
     piece.object_id = -1;

@@ -64,9 +64,9 @@ chessarm::planner::MovePlan small_plan(const chessarm::planner::PlannerConfig& c
   b.points = {{0.0, q1, Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(6)},
               {0.5, q0, Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(6)}};
   using K = chessarm::planner::PlanStep::Kind;
-  plan.steps.push_back({K::kMotion, "approach", a, 0.0, false, 0.0, false});
-  plan.steps.push_back({K::kGripper, "grasp", {}, 0.012, true, 0.0, false});
-  plan.steps.push_back({K::kMotion, "lift", b, 0.0, false, 0.0, false});
+  plan.steps.push_back({K::kMotion, "approach", a, 0.0, false, 0.0, false, {}});
+  plan.steps.push_back({K::kGripper, "grasp", {}, 0.012, true, 0.0, false, {}});
+  plan.steps.push_back({K::kMotion, "lift", b, 0.0, false, 0.0, false, {}});
   plan.total_arm_time_s = 1.5;
   (void)cfg;
   return plan;
@@ -249,11 +249,17 @@ TEST_CASE("Replay: the executed steps of a move interrupted twice") {
   const chessarm::planner::PlannerConfig cfg;
   chessarm::planner::MovePlan move;
   using K = chessarm::planner::PlanStep::Kind;
-  for (const char* d : {"s0", "s1", "s2", "s3"}) move.steps.push_back({K::kGripper, d, {}, 0.0, false, 0.0, false});
+  for (const char* d : {"s0", "s1", "s2", "s3"}) {
+    move.steps.push_back({K::kGripper, d, {}, 0.0, false, 0.0, false, {}});
+  }
   // Fault in s1 (done 1): continuation "c1" + s1..s3 replanned; fault in s2 (done 2): s2, s3.
   chessarm::planner::MovePlan r1, r2;
-  for (const char* d : {"c1", "r1s1", "r1s2", "r1s3"}) r1.steps.push_back({K::kGripper, d, {}, 0.0, false, 0.0, false});
-  for (const char* d : {"r2s2", "r2s3"}) r2.steps.push_back({K::kGripper, d, {}, 0.0, false, 0.0, false});
+  for (const char* d : {"c1", "r1s1", "r1s2", "r1s3"}) {
+    r1.steps.push_back({K::kGripper, d, {}, 0.0, false, 0.0, false, {}});
+  }
+  for (const char* d : {"r2s2", "r2s3"}) {
+    r2.steps.push_back({K::kGripper, d, {}, 0.0, false, 0.0, false, {}});
+  }
   const auto steps = executed_steps(move, {{1, r1}, {2, r2}});
   std::string seq;
   for (const auto& s : steps) seq += s.description + " ";

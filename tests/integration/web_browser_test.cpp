@@ -107,7 +107,7 @@ fs::path small_game(const fs::path& dir) {
       t.points = {{0.0, r.q_start, Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(6)},
                   {2.0, q1, Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(6)}};
       r.plan.steps.push_back({chessarm::planner::PlanStep::Kind::kMotion, "approach", t, 0.0,
-                              false, 0.0, false});
+                              false, 0.0, false, {}});
       r.plan.total_arm_time_s = 2.0;
       std::string error;
       REQUIRE(log.write(r, &error) >= 0);

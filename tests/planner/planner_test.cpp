@@ -98,8 +98,10 @@ TEST_CASE("Planner: a quiet opening move is pick, carry, place, home and verifie
   CHECK(plan.steps[0].kind == planner::PlanStep::Kind::kGripper);
   CHECK(plan.steps[1].description == "approach the white knight on g1");
   CHECK(plan.steps[2].grasp);
+  CHECK(plan.steps[2].held == "white knight on g1");
   CHECK(plan.steps[3].description == "carry the white knight on g1 to f3");
   CHECK_FALSE(plan.steps[4].grasp);
+  CHECK(plan.steps[4].held.empty());
   CHECK(plan.steps[5].description == "return to the rest pose");
   CHECK(plan.tray_slots_used.empty());
   CHECK(plan.min_clearance_m > 0.0);

@@ -16,7 +16,7 @@ namespace chessarm::app {
 inline constexpr const char* kHeldPieceFile = "held_piece.json";
 
 struct HeldPiece {
-  std::string piece;      ///< "black queen on a1" (the grasp's words)
+  std::string piece;      ///< "black queen on a1" (planner::PlanStep::held of the grasp)
   std::string step;       ///< the step that stopped: "carry the black queen on a1 to b2"
   bool simulated = true;  ///< the stop was on the simulated arm
 };

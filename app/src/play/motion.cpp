@@ -140,8 +140,7 @@ void execute(PlayContext& c, const planner::MovePlan& plan, const Eigen::VectorX
   for (std::size_t i = 0; i < orig_index.size(); ++i) orig_index[i] = static_cast<int>(i);
   std::size_t done = 0;  // original steps completed
   int recoveries = 0;
-  std::string held;  // the piece in the jaws, from its grasp's words ("close on the ...")
-  const std::string grasp_words = "close on the ";
+  std::string held;  // the piece in the jaws (PlanStep::held of the last grasp), "" when none
   for (std::size_t k = 0; k < current.steps.size();) {
     const planner::PlanStep& step = current.steps[k];
     const bool motion = step.kind == planner::PlanStep::Kind::kMotion;
@@ -149,11 +148,7 @@ void execute(PlayContext& c, const planner::MovePlan& plan, const Eigen::VectorX
     c.bus.emit(StreamProgress{ply, static_cast<int>(k), steps, step.description, motion, false});
     const Status<arm::driver::DriverError> st = run_step(c, step, stream_s);
     if (st) {
-      if (!motion) {
-        held = !step.grasp                                 ? std::string()
-               : step.description.rfind(grasp_words, 0) == 0 ? step.description.substr(grasp_words.size())
-                                                           : step.description;
-      }
+      if (!motion) held = step.grasp ? step.held : std::string();
       c.bus.emit(StreamProgress{ply, static_cast<int>(k), steps, step.description, motion, true});
       if (orig_index[k] >= 0) done = static_cast<std::size_t>(orig_index[k]) + 1;
       ++k;
@@ -194,7 +189,7 @@ void move_joints_checked(PlayContext& c, const Eigen::VectorXd& goal, const std:
     if (traj->points.size() < 2) return;
     planner::MovePlan one;
     one.steps.push_back({planner::PlanStep::Kind::kMotion, "joint motion " + what, *traj, 0.0,
-                         false, 0.0, false});
+                         false, 0.0, false, {}});
     log_motion(c, "joint", "joint motion " + what, c.game.position(), "", *q, one, -1, 0);
     const auto t_fault = Clock::now();
     auto r = c.arm->stream(*traj);

@@ -124,6 +124,7 @@ struct PlanStep {
   bool grasp = false;               ///< kGripper: true = closing on a piece, false = release
   double min_clearance_m = 0.0;     ///< kMotion: smallest gap to anything not allowed to touch
   bool used_rrt = false;            ///< kMotion: a transit needed RRTConnect
+  std::string held;                 ///< kGripper, grasp: the piece, "black queen on a1"
 };
 
 /// The plan of one chess move.
