@@ -33,6 +33,7 @@
 #include "cli_run.hpp"
 #include "config/app_config.hpp"
 #include "play/camera_source.hpp"
+#include "soak/assess.hpp"
 #include "soak/checks.hpp"
 
 namespace fs = std::filesystem;
@@ -557,6 +558,20 @@ TEST_CASE("Play: on the physical world a pushed piece is seen and fixed, each ca
   const auto verdict = chessarm::app::soak::check_game(d / "game", planner, 40);
   for (const auto& v : verdict.violations) MESSAGE(v);
   CHECK(verdict.violations.empty());
+  // The soak's fault table on this game: loose and fling detected and recovered.
+  std::vector<nlohmann::json> journal;
+  journal.reserve(ply.size());
+  for (const auto& entry : ply) journal.push_back(entry.second);
+  for (const auto& [at, kind] : {std::pair{6, "loose"}, std::pair{8, "fling"}}) {
+    chessarm::app::soak::FaultOutcome f;
+    f.fault.kind = kind;
+    f.fault.ply = at;
+    chessarm::app::soak::assess(f, journal, verdict.violations.empty(), 4);
+    const std::string what = std::string(kind) + ": " + f.evidence;
+    INFO(what);
+    CHECK(f.injected);
+    CHECK(f.recovered);
+  }
   // Re-checked at the normal limits, the flung move's plan fails.
   REQUIRE(!fling_file.empty());
   auto m = nlohmann::json::parse(slurp(fling_file));

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "config/app_config.hpp"
+#include "soak/assess.hpp"
 #include "soak/checks.hpp"
 #include "soak/motion_log.hpp"
 #include "cli_run.hpp"
@@ -132,15 +133,22 @@ TEST_CASE("Soak: the fault schedule is a pure function of the seed and spreads e
     }
     CHECK(kills <= 1);
   }
-  // 30 faults over 12 kinds drawn from seeded shuffles: every kind comes up.
+  // 30 faults over 13 kinds drawn from seeded shuffles: every kind comes up.
+  REQUIRE(soak::fault_kinds().size() == 13);
   for (const auto& k : soak::fault_kinds()) CHECK_MESSAGE(count[k] >= 2, k);
-  // Off the physical world play refuses fling: not drawn, refused when asked for.
+  // Off the physical world play refuses loose and fling: not drawn, refused when asked for.
   o.physical = false;
   for (const auto& g : soak::schedule(o)) {
-    for (const auto& f : g.faults) CHECK(f.kind != "fling");
+    for (const auto& f : g.faults) {
+      CHECK(f.kind != "fling");
+      CHECK(f.kind != "loose");
+    }
   }
   o.kinds = {"tip", "fling"};
   CHECK_THROWS_WITH_AS(soak::schedule(o), doctest::Contains("--kinds fling: needs the physical world"),
+                       std::invalid_argument);
+  o.kinds = {"loose", "tip"};
+  CHECK_THROWS_WITH_AS(soak::schedule(o), doctest::Contains("--kinds loose: needs the physical world"),
                        std::invalid_argument);
   o.physical = true;
   o.kinds.clear();
@@ -216,12 +224,58 @@ TEST_CASE("Soak: a short soak with kill -9 passes and its checks catch every tam
     INFO(joined(v));
     CHECK(has(v, "physical mishap of the arm's own motion: N slipped 3.1"));
     CHECK(has(v, "P d2 -> d2 (4.0"));
-    // The same on a ply where a knock or a fling was injected is the fault's doing.
-    for (const char* fault : {"knock", "fling"}) {
+    // The same on a ply where a knock, a loose grip or a fling was injected is the fault's doing.
+    for (const char* fault : {"knock", "loose", "fling"}) {
       j[1]["diagnostics"]["fault"] = fault;
       write_journal(g, j);
       CHECK_FALSE(has(check(g).violations, "physical mishap"));
     }
+  }
+  SUBCASE("the fault table: a loose grip or a fling is detected when the real board is the recorded one") {
+    // The game's own arm ply 2 (physics' carries and board) with the fault put on it.
+    auto j = read_journal(game);
+    REQUIRE(j[1]["by"] == "arm");
+    REQUIRE_FALSE(j[1]["sim_truth"]["carries"].empty());
+    const std::string piece = j[1]["sim_truth"]["carries"][0]["piece"];
+    auto assessed = [&](const std::string& kind, bool game_ok = true) {
+      soak::FaultOutcome f;
+      f.fault.kind = kind;
+      f.fault.ply = 2;
+      soak::assess(f, j, game_ok, 4);
+      return f;
+    };
+    j[1]["diagnostics"]["fault"] = "loose";
+    CHECK_FALSE(assessed("fling").injected);  // another kind on that ply: not this fault's
+    j[1]["diagnostics"].erase("board_fixes");
+    j[1]["sim_truth"]["displaced"] = nlohmann::json::array();
+    j[1]["sim_truth"]["carries"] = nlohmann::json::array(
+        {{{"piece", piece}, {"peak_contact_force_n", 4.1}, {"slip_m", 0.0004}, {"dropped", false}}});
+    for (const char* kind : {"loose", "fling"}) {
+      CAPTURE(kind);
+      j[1]["diagnostics"]["fault"] = kind;
+      const soak::FaultOutcome held = assessed(kind);
+      CHECK(held.injected);
+      CHECK(held.detected);
+      CHECK(held.recovered);
+      CHECK(held.evidence == piece + " slipped 0.40 mm; 0 board fix(es) asked; the grip held, nothing to find");
+      CHECK_FALSE(assessed(kind, /*game_ok=*/false).recovered);
+    }
+    // Dropped, seen by the post-move check and fixed by the person: the same board.
+    j[1]["diagnostics"]["fault"] = "loose";
+    j[1]["sim_truth"]["carries"][0]["dropped"] = true;
+    j[1]["diagnostics"]["board_fixes"] = nlohmann::json::array({"e5: expected p, seen ."});
+    const soak::FaultOutcome dropped = assessed("loose");
+    CHECK(dropped.detected);
+    CHECK(dropped.evidence == piece + " slipped 0.40 mm, dropped; 1 board fix(es) asked");
+    // Unseen: the real board after the ply differs from the recorded position.
+    std::string board = j[1]["sim_truth"]["board"];
+    board[4] = board[4] == '.' ? 'K' : '.';  // e1
+    j[1]["sim_truth"]["board"] = board;
+    const soak::FaultOutcome unseen = assessed("loose");
+    CHECK(unseen.injected);
+    CHECK_FALSE(unseen.detected);
+    CHECK_FALSE(unseen.recovered);
+    CHECK(unseen.evidence.find("the real board differs from the recorded position on e1") != std::string::npos);
   }
   SUBCASE("a move streamed at other acceleration limits than the fault fling's") {
     const fs::path g = copy_game("scaled");

@@ -27,7 +27,7 @@ int run_soak(const Args& args) {
       .option("faults", "N", "faults drawn per game (the kill is one of the kinds)", "3")
       .list("kinds", "K,K", "fault kinds to draw from (default: all: engine-crash, "
                                 "engine-hang, garble, drop, disconnect, estop, cover-tag, knock, tip, "
-                                "hand, fling, kill; fling on the physical world only)")
+                                "hand, loose, fling, kill; loose and fling on the physical world only)")
       .option("out", "DIR", "one folder per game, logs and soak_report.md", "soak")
       .option("jobs", "J", "games in parallel", "1")
       .option("hand-eye", "FILE", "use this X_RC instead of calibrating once")

@@ -7,6 +7,52 @@
 
 namespace chessarm::app::soak {
 
+namespace {
+
+/// fling (one carry at 4x the acceleration limits) and loose (the grip at half its force):
+/// whatever the fault did -- a slip, a drop, a piece displaced -- the post-move check must have
+/// seen, so the true board after the ply (sim_truth.board) is the recorded position. A carry
+/// that held with nothing displaced leaves the same board: detected, nothing to find.
+void assess_physical(FaultOutcome& f, const nlohmann::json& e, const nlohmann::json& d,
+                     const nlohmann::json& t) {
+  nlohmann::json truth = e.value("sim_truth", nlohmann::json::object());
+  if (!truth.is_object()) truth = nlohmann::json::object();
+  const auto after = board::Position::from_fen(e.value("fen_after", ""));
+  const std::string real = truth.value("board", "");
+  f.detected = after && real == board_string(*after);
+  f.recovery_s = t.value("vision_s", 0.0);
+  bool mishap = false;
+  for (const auto& c : truth.value("carries", nlohmann::json::array())) {
+    const double slip_mm = 1000.0 * c.value("slip_m", 0.0);
+    const bool dropped = c.value("dropped", false);
+    mishap = mishap || dropped || slip_mm > 2.0;
+    char line[96];
+    std::snprintf(line, sizeof line, "%s slipped %.2f mm%s; ", c.value("piece", "?").c_str(),
+                  slip_mm, dropped ? ", dropped" : "");
+    f.evidence += line;
+  }
+  const std::size_t displaced = truth.value("displaced", nlohmann::json::array()).size();
+  const std::size_t fixes = d.contains("board_fixes") ? d["board_fixes"].size() : 0;
+  if (displaced > 0) f.evidence += std::to_string(displaced) + " piece(s) displaced; ";
+  f.evidence += std::to_string(fixes) + " board fix(es) asked";
+  if (!f.detected) {
+    f.evidence += after ? "; the real board differs from the recorded position on"
+                        : "; no fen_after";
+    if (after && real.size() == 64) {
+      const std::string want = board_string(*after);
+      for (int sq = 0; sq < 64; ++sq) {
+        if (real[static_cast<std::size_t>(sq)] != want[static_cast<std::size_t>(sq)]) {
+          f.evidence.append(" ").append(board::Square(sq).to_string());
+        }
+      }
+    }
+  } else if (!mishap && displaced == 0 && fixes == 0) {
+    f.evidence += "; the grip held, nothing to find";
+  }
+}
+
+}  // namespace
+
 bool serial_kind(const std::string& k) {
   return k == "garble" || k == "drop" || k == "disconnect" || k == "estop";
 }
@@ -51,22 +97,8 @@ void assess(FaultOutcome& f, const std::vector<nlohmann::json>& j, bool game_ok,
     f.detected = d.contains("board_fixes") && !d["board_fixes"].empty();
     f.recovery_s = t.value("vision_s", 0.0);
     f.evidence = f.detected ? d["board_fixes"][0].get<std::string>() : "no board fix asked";
-  } else if (s.kind == "fling") {
-    // One carry at 4x the acceleration limits: whatever it did (a slip, a drop, a piece
-    // displaced) the post-move check must have seen, so the true board after the ply is the
-    // recorded position (nothing done is the same board).
-    const auto& truth = (*e).value("sim_truth", nlohmann::json::object());
-    const auto after = board::Position::from_fen((*e).value("fen_after", ""));
-    f.detected = after && truth.value("board", "") == board_string(*after);
-    f.recovery_s = t.value("vision_s", 0.0);
-    for (const auto& c : truth.value("carries", nlohmann::json::array())) {
-      char line[96];
-      std::snprintf(line, sizeof line, "%s slipped %.2f mm%s; ", c.value("piece", "?").c_str(),
-                    1000.0 * c.value("slip_m", 0.0), c.value("dropped", false) ? ", dropped" : "");
-      f.evidence += line;
-    }
-    const std::size_t fixes = d.contains("board_fixes") ? d["board_fixes"].size() : 0;
-    f.evidence += std::to_string(fixes) + " board fix(es) asked";
+  } else if (s.kind == "fling" || s.kind == "loose") {
+    assess_physical(f, *e, d, t);
   } else if (s.kind == "cover-tag") {
     const auto& v = d.value("vision", nlohmann::json::object());
     const int used = v.value("tags_used", board_tags);

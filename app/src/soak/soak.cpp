@@ -148,6 +148,9 @@ class Runner {
         out_ << "game " << r.plan.index << ": " << (r.verdict.result.empty() ? "-" : r.verdict.result)
              << ", " << r.verdict.plies << " plies, " << std::fixed << std::setprecision(1)
              << r.wall_s << " s, " << (r.violations.empty() ? "ok" : "VIOLATIONS") << "\n";
+        for (const auto& f : r.faults) {
+          out_ << "  " << f.fault.kind << "@" << f.fault.ply << ": " << f.evidence << "\n";
+        }
         for (const auto& v : r.violations) out_ << "  violation: " << v << "\n";
         out_ << std::defaultfloat << std::flush;
       }
@@ -362,7 +365,7 @@ class Runner {
         {"disconnect", "stop -> continuing the move"}, {"estop", "stop -> continuing the move"},
         {"cover-tag", "reading the person's move"}, {"hand", "reading the person's move"},
         {"knock", "checking + fixing the board"},  {"tip", "checking + fixing the board"},
-        {"fling", "checking (+ fixing) the board"},
+        {"loose", "checking (+ fixing) the board"}, {"fling", "checking (+ fixing) the board"},
         {"kill", "kill -> next ply recorded"}};
     std::ostringstream t;
     t << "\n| fault | scheduled | injected | detected | recovered | worst recovery [s] | measured |\n"
@@ -427,9 +430,9 @@ class Runner {
 }  // namespace
 
 const std::vector<std::string>& fault_kinds() {
-  static const std::vector<std::string> k = {"engine-crash", "engine-hang", "garble", "drop",
-                                             "disconnect",   "estop",       "cover-tag", "knock",
-                                             "tip",          "hand",        "fling",     "kill"};
+  static const std::vector<std::string> k = {
+      "engine-crash", "engine-hang", "garble", "drop", "disconnect", "estop", "cover-tag",
+      "knock",        "tip",         "hand",   "loose", "fling",     "kill"};
   return k;
 }
 
@@ -445,12 +448,16 @@ std::vector<GamePlan> schedule(const SoakOptions& o) {
     }
   }
   if (!o.physical) {
-    // play refuses fling off the physical world (exit 2): not drawn by default, refused if asked.
-    if (!o.kinds.empty() && std::find(kinds.begin(), kinds.end(), "fling") != kinds.end()) {
-      throw std::invalid_argument("--kinds fling: needs the physical world (sim.physics.enabled: "
-                                  "true in --config)");
+    // play refuses loose and fling off the physical world (exit 2): not drawn by default,
+    // refused if asked.
+    for (const char* k : {"loose", "fling"}) {
+      if (!o.kinds.empty() && std::find(kinds.begin(), kinds.end(), k) != kinds.end()) {
+        throw std::invalid_argument(std::string("--kinds ") + k +
+                                    ": needs the physical world (sim.physics.enabled: true in "
+                                    "--config)");
+      }
+      kinds.erase(std::remove(kinds.begin(), kinds.end(), k), kinds.end());
     }
-    kinds.erase(std::remove(kinds.begin(), kinds.end(), "fling"), kinds.end());
   }
   if (o.max_plies < 2) throw std::invalid_argument("--max-plies = " + std::to_string(o.max_plies) + ": must be >= 2");
   std::mt19937_64 rng(o.seed);

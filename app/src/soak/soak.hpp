@@ -27,8 +27,8 @@ struct SoakOptions {
   /// planner section is the one the checks re-verify against.
   std::string config;
   std::vector<std::string> kinds;  ///< fault kinds to draw from (default: all, incl. "kill")
-  /// The games run on the physical world (`config`'s sim.physics.enabled): else "fling" is
-  /// not drawn, and refused in `kinds`.
+  /// The games run on the physical world (`config`'s sim.physics.enabled): else "loose" and
+  /// "fling" are not drawn, and refused in `kinds`.
   bool physical = true;
   double game_timeout_s = 0;  ///< 0 = 120 s + 40 s per ply
 };
