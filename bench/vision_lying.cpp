@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <cmath>
 #include <string>
 
 #include "chessarm/board/position.hpp"
@@ -22,18 +23,28 @@ struct Frame : bench::Frame {
   board::Position position;
 };
 
-// Arg 0: the start position (32 pieces), 1: a middlegame (28 pieces).
+// Arg 0: the start position (32 pieces), 1: a middlegame (28 pieces), 2: a position of 30
+// pieces with the black pawn of d5 tipped against the white pawn of d4 (the rings fit it
+// standing 10 mm off centre, so the search and the whole-shape fit run: the slow path).
 const Frame& frame(int which) {
-  static const std::array<Frame, 2> frames = [] {
-    const std::array<const char*, 2> fens = {
-        "rnbqkbnr/pppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1", bench::kMiddlegameFen};
-    std::array<Frame, 2> out;
+  static const std::array<Frame, 3> frames = [] {
+    const std::array<const char*, 3> fens = {
+        "rnbqkbnr/pppppppp/8/8/8/8/PPPPPPPP/RNBQKBNR w KQkq - 0 1", bench::kMiddlegameFen,
+        "rnbqkb1r/pp3ppp/4pn2/2pp4/3P1B2/2P2N2/PP2PPPP/RN1QKB1R w KQkq - 0 5"};
+    std::array<Frame, 3> out;
     for (std::size_t i = 0; i < out.size(); ++i) {
       Frame& f = out[i];
       f.camera = bench::sim_camera();
       f.X_CB = bench::play_camera_X_CB();
       f.position = board::Position::from_fen(fens[i]).value();
-      f.image = bench::render_position(f.position, f.geometry, f.camera, f.X_CB);
+      SceneDescription scene = SceneDescription::from_position(f.position, f.geometry);
+      if (i == 2) {
+        const board::Point3 d5 = f.geometry.p_BS(board::Square::parse("d5").value());
+        for (PhysicalPiece& p : scene.pieces) {
+          if (p.x_m == d5.x && p.y_m == d5.y) p = {p.piece, d5.x, d5.y - 0.0037, false, -M_PI / 2};
+        }
+      }
+      f.image = render(scene, f.camera, f.X_CB, bench::noisy_render());
     }
     return out;
   }();
@@ -51,7 +62,7 @@ void BM_FindLyingPieces(benchmark::State& state) {
   }
   state.counters["flagged"] = static_cast<double>(flagged);
 }
-BENCHMARK(BM_FindLyingPieces)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_FindLyingPieces)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
     ->Repetitions(3)->ReportAggregatesOnly(true);
 
 void BM_ObserveSquares(benchmark::State& state) {

@@ -22,6 +22,7 @@ chessarm_add_module(vision
     src/squares.cpp
     src/square_colour.cpp
     src/lying.cpp
+    src/lying_shape.cpp
     src/piece_types.cpp
     src/real_types.cpp
     src/home_rank_sweep.cpp

@@ -15,6 +15,7 @@ chessarm_add_test(vision
     perception_test.cpp
     board_accuracy_test.cpp
     squares_lying_test.cpp
+    lying_rim_test.cpp
     piece_types_test.cpp
     real_types_test.cpp
     board_location_test.cpp

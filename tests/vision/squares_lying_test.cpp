@@ -107,18 +107,6 @@ void check_lying_cases(const std::vector<LyingCase>& cases) {
       }
     }
     const bool hit = !lying.empty() && lying.front().square == d4;
-    // A knight or pawn lying away from the oblique camera, its base toward it, looks like the
-    // piece standing up to 10 mm off centre (docs/vision_perception.md, "A piece lying on its
-    // own square"):
-    // the detector does not flag it (safe side), so it is not counted.
-    const bool ambiguous = oblique && (yaw_deg == 45.0 || yaw_deg == 90.0) &&
-                           (type == board::PieceType::kKnight || type == board::PieceType::kPawn);
-    if (ambiguous && !hit) {
-      std::printf("%-8s %c yaw %4.0f: not flagged, looks standing off centre (not counted)\n",
-                  oblique ? "oblique" : "play", piece.to_char(), yaw_deg);
-      false_flags += static_cast<int>(lying.size());
-      continue;
-    }
     found += hit ? 1 : 0;
     false_flags += static_cast<int>(lying.size()) - (hit ? 1 : 0);
     ++total;
@@ -151,7 +139,9 @@ std::vector<LyingCase> all_cases() {
 
 TEST_CASE("Lying: a piece lying across its square is found, the hardest cases") {
   // Short pieces lying toward the oblique camera (their body hides inside the standing
-  // silhouette; only the base ring sees them), a queen along and across the play camera's view.
+  // silhouette; only the base ring sees them), a knight and a pawn lying away from it (the
+  // rings fit them standing off centre; only the whole-shape fit sees them), a queen along and
+  // across the play camera's view.
   using board::Color;
   using board::PieceType;
   check_lying_cases({{true, PieceType::kPawn, Color::kWhite, -90},
@@ -160,6 +150,8 @@ TEST_CASE("Lying: a piece lying across its square is found, the hardest cases") 
                      {true, PieceType::kKnight, Color::kBlack, -90},
                      {true, PieceType::kBishop, Color::kBlack, -90},
                      {true, PieceType::kBishop, Color::kBlack, 180},
+                     {true, PieceType::kKnight, Color::kWhite, 90},
+                     {true, PieceType::kPawn, Color::kBlack, 45},
                      {false, PieceType::kQueen, Color::kWhite, 90},
                      {false, PieceType::kQueen, Color::kBlack, 0}});
 }

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -10,6 +11,7 @@
 
 #include "chessarm/vision/board_pose.hpp"
 #include "chessarm/vision/squares.hpp"
+#include "lying_shape.hpp"
 #include "square_sampling.hpp"
 
 namespace chessarm::vision {
@@ -55,6 +57,10 @@ void LyingOptions::validate() const {
   if (!(min_base_board_fraction > 0 && min_base_board_fraction <= 1)) {
     throw std::invalid_argument("lying.min_base_board_fraction = " +
                                 std::to_string(min_base_board_fraction) + ": must be in (0, 1]");
+  }
+  if (!(min_shape_gain >= 0 && min_shape_gain <= 1)) {
+    throw std::invalid_argument("lying.min_shape_gain = " + std::to_string(min_shape_gain) +
+                                ": must be in [0, 1]");
   }
   if (min_base_points < 1) {
     throw std::invalid_argument("lying.min_base_points = " + std::to_string(min_base_points) +
@@ -142,7 +148,7 @@ std::vector<cv::Point3d> lying_body(const board::Point3& c, const board::PieceDi
 }  // namespace
 
 bool LyingScore::lying(const LyingOptions& o) const {
-  return (points >= o.min_points && fraction() >= o.min_hit_fraction) ||
+  return shape_gain > o.min_shape_gain || (points >= o.min_points && fraction() >= o.min_hit_fraction) ||
          (base_points >= o.min_base_points &&
           base_board >= o.min_base_board_fraction * base_points);
 }
@@ -323,20 +329,35 @@ std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& ca
   // every square is scored again with that piece's silhouettes moved.
   std::vector<LyingScore> out = score_all(nominal);
   std::array<bool, 64> searched{};
+  std::array<double, 64> shape_gain;
+  shape_gain.fill(std::numeric_limits<double>::quiet_NaN());
   for (bool moved = true; moved;) {
     moved = false;
     for (const LyingScore& sc : out) {
       const auto k = static_cast<size_t>(sc.square.index());
       if (searched[k] || !sc.lying(options)) continue;
       searched[k] = true;
-      offsets[k] = standing_offset(sc.square.index());
-      moved = moved || offsets[k] != Eigen::Vector2d::Zero();
+      const Eigen::Vector2d o = standing_offset(sc.square.index());
+      if (o == Eigen::Vector2d::Zero()) continue;
+      // The rings fit it standing off centre; its whole shape decides.
+      const board::Color colour = pieces[k]->color;
+      shape_gain[k] = lying_detail::fit_shape(
+                          image, camera, X_CB, geometry, pieces, sc.square,
+                          options.placement_search_m,
+                          [&](int u, int v) {
+                            return shows(bilinear(image, u, v) / gain.at(u, v), colour);
+                          })
+                          .gain();
+      if (shape_gain[k] > options.min_shape_gain) continue;
+      offsets[k] = o;
+      moved = true;
     }
     if (moved) {
       out = score_all(standing_silhouettes(pieces, camera, X_CB, geometry, offsets,
                                            options.placement_tolerance_m));
     }
   }
+  for (LyingScore& sc : out) sc.shape_gain = shape_gain[static_cast<size_t>(sc.square.index())];
   return out;
 }
 

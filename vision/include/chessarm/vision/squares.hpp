@@ -20,6 +20,7 @@
 /// or, when a reference is given, per square from a frame whose position is known.
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -133,6 +134,9 @@ struct LyingOptions {
   /// board, and the fewest visible points for it to count.
   double min_base_board_fraction = 0.2;
   int min_base_points = 8;
+  /// Whole-shape fit (see lying_scores): how much better, as a fraction of the piece's pixels,
+  /// the best lying placement must fit than the best standing one.
+  double min_shape_gain = 0.1;
   /// @throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -147,6 +151,9 @@ struct LyingScore {
   double fraction() const { return points > 0 ? static_cast<double>(hits) / points : 0.0; }
   int base_points = 0;  ///< visible points of the base ring
   int base_board = 0;   ///< base ring points showing the board
+  /// The whole-shape fit, where it ran (see lying_scores): (mismatched pixels of the best
+  /// standing placement - of the best lying one) / the piece's pixels; NaN where it did not.
+  double shape_gain = std::numeric_limits<double>::quiet_NaN();
   /// Whether these scores say the piece lies (either test, thresholds from `options`).
   bool lying(const LyingOptions& options) const;
 };
@@ -163,6 +170,13 @@ struct LyingScore {
 /// the square centre, not inside another piece's silhouette. All of them are under a standing
 /// piece's base; beside a lying piece's body some show the board (it catches a short piece
 /// lying toward an oblique camera, whose body hides inside the standing silhouette).
+/// A square either test flags is searched for the piece standing up to `placement_search_m`
+/// off centre (the rings' fit); where one is found, the piece's whole shape decides: its solid
+/// ray-cast standing at every offset of the search and lying at 24 yaws with its base from its
+/// middle on the centre to tipped over its base's rim, each silhouette compared with the
+/// pixels that show its colour (other pieces standing on their centres hide what is behind
+/// them). It lies when lying fits better by `min_shape_gain` of its pixels; else it stands off
+/// centre and every square is scored again with its silhouettes moved.
 /// @param X_CB  board pose: board frame B in camera frame C [m]
 /// @throws std::invalid_argument for a bad image or options.
 std::vector<LyingScore> lying_scores(const cv::Mat& image, const CameraModel& camera,
