@@ -84,7 +84,7 @@ engine::SearchResult engine_turn(PlayContext& c, int ply);
 // ---------------------------------------------------------------- arm motion (motion.cpp)
 /// Plans the arm's move from `q` and re-checks the plan (planner::verify) with the joints'
 /// acceleration limits x the arm's accel_scale() (fault `fling`: 4, scaled_limits); emits
-/// nothing.
+/// nothing. (arm_turn.cpp)
 planner::MovePlan plan_checked(PlayContext& c, const board::Position& before,
                                const engine::SearchResult& r, const Eigen::VectorXd& q);
 /// Executes a checked plan step by step (StreamProgress); on a link fault stops, recovers

@@ -329,10 +329,9 @@ class Runner {
       }
       FaultOutcome fo;
       fo.fault = f;
+      // A fault injected but not recovered in a game that passed is no record violation; the
+      // fault table marks it "(!)".
       assess(fo, j, ok, board_tags_);
-      if (fo.injected && !fo.recovered && ok) {
-        // Not a record violation, but the table shows it: the fault had no visible effect.
-      }
       run.faults.push_back(fo);
     }
     if (kill_outcome.injected && !kill_outcome.detected) {
