@@ -269,6 +269,7 @@ PhysicalGripperOutcome PhysicalWorld::gripper_at(double opening_m, const Eigen::
   out.p_BG = X_BG_.translation();
   constexpr double kSqueeze = 0.0005;
   const bool narrowing = opening_m < opening_m_ - kSqueeze;
+  const bool widening = opening_m > opening_m_ + kSqueeze;
   opening_m_ = opening_m;
   physics_->set_opening(opening_m);
   // The servo's stroke: until the fingers stop (at their target or on a piece).
@@ -304,7 +305,10 @@ PhysicalGripperOutcome PhysicalWorld::gripper_at(double opening_m, const Eigen::
     return out;
   }
   const Body held = pieces_[static_cast<std::size_t>(held_)];
-  if (g.both && g.piece == held.id) {  // still holding
+  // Still holding, unless the jaws were opened: a piece still touching both open fingers
+  // (one that slipped and tipped leans across them) is released there, and physics decides
+  // where it lands as the arm moves away.
+  if (!widening && g.both && g.piece == held.id) {
     out.closed = true;
     out.grip_force_n = g.normal_force_n;
     return out;

@@ -2,7 +2,7 @@
 # The simulated arm runs faster than real time, so a host busy with other tests would stall the
 # streamer by many simulated milliseconds: these games run alone (RUN_SERIAL).
 chessarm_add_test(integration SERIAL SOURCES play_test.cpp arm_moves_test.cpp hand_eye_test.cpp
-  play_recorded_test.cpp play_plant_test.cpp
+  play_recorded_test.cpp play_plant_test.cpp play_slip_test.cpp
   web_browser_test.cpp
   DEPS chessarm::board chessarm_app nlohmann_json::nlohmann_json)
 # The scripted UCI engine peer of arm_moves_test.cpp (plays a fixed list of moves).

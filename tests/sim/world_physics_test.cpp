@@ -231,6 +231,40 @@ TEST_CASE("PhysicalWorld: a carry is reported once it ends, and what the arm did
   CHECK(queen);
 }
 
+// The game's loose king with a weak servo (0.35 N per finger, halved: 0.175 N of friction per
+// finger against the king's 0.235 N weight): the jaws slide up it as they lift 2 cm, and the
+// king, still between the fingers, leans across them. Opening the jaws releases it and ends the
+// carry there (before, the world kept it held and the carry was reported on the next grasp).
+TEST_CASE("PhysicalWorld: a piece that slipped in a weak grip and leans across the opened jaws is released, its carry reported") {
+  sim::PhysicsConfig cfg;
+  cfg.grip_force_n = 0.35;
+  sim::PhysicalWorld w = sim::test::make_world(1, cfg);
+  w.reset(*board::Position::from_fen("8/8/8/8/5kP1/8/1q5K/8 w - - 0 3"));
+  const board::PieceDimensions& d = w.geometry().piece(board::PieceType::kKing);
+  const board::Point3 a = w.geometry().p_BS(sq("f4")), b = w.geometry().p_BS(sq("f3"));
+  const double zg = d.grasp_height_m, up = zg + 0.02;
+  double t = 0;
+  w.move_tool(t, top_down(a.x, a.y, up + 0.03));
+  w.gripper_at(d.grasp_diameter_m + 0.008, top_down(a.x, a.y, up + 0.03));
+  t = move_line(w, t, top_down(a.x, a.y, up + 0.03), top_down(a.x, a.y, zg), 0.8);
+  w.set_grip_scale(0.5);
+  const auto close = w.gripper_at(d.grasp_diameter_m - 0.002, top_down(a.x, a.y, zg));
+  CHECK(close.closed);
+  t = move_line(w, t, top_down(a.x, a.y, zg), top_down(a.x, a.y, up), 0.8);
+  t = move_line(w, t, top_down(a.x, a.y, up), top_down(b.x, b.y, up), 2.0);
+  t = move_line(w, t, top_down(b.x, b.y, up), top_down(b.x, b.y, zg), 0.8);
+  const auto open = w.gripper_at(d.grasp_diameter_m + 0.008, top_down(b.x, b.y, zg));
+  CHECK_FALSE(open.closed);
+  CHECK_FALSE(w.held().has_value());
+  const auto carry = w.take_carry();
+  REQUIRE(carry.has_value());
+  CHECK(carry->piece.type == board::PieceType::kKing);
+  CHECK(carry->slip_m > 0.01);  // it did not travel with the jaws
+  move_line(w, t, top_down(b.x, b.y, zg), top_down(b.x, b.y, zg + 0.08), 0.8);
+  CHECK_FALSE(w.take_carry().has_value());
+  CHECK(w.scene().pieces.size() == w.pieces().size());  // on the surface, drawn
+}
+
 TEST_CASE("PhysicalWorld: knock and tip are pushes: every piece type falls, knocked off its square, tipped beside it") {
   // A lone piece of each type on d4 (kings on a1/h8 far away): the pushes of the faults.
   for (int t = 0; t < 6; ++t) {
