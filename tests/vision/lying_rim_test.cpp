@@ -21,10 +21,6 @@ using namespace chessarm::vision::testing;
 
 namespace {
 
-// The play loop's simulated camera and the oblique pose of squares_lying_test.cpp.
-Eigen::Isometry3d play_view() { return look_at({0.195, 0.115, 0.80}, {0.195, 0.195, 0.0}); }
-Eigen::Isometry3d oblique_view() { return look_at({0.095, -0.025, 0.65}, {0.195, 0.195, 0.0}); }
-
 struct RimCase {
   const char* fen;      // the position, the tipped piece included (standing on `square`)
   const char* square;   // where the piece stood before it tipped over

@@ -17,12 +17,10 @@
 using chessarm::test::message_of;
 using namespace chessarm;
 using namespace chessarm::vision;
+using chessarm::vision::testing::play_view;
 using board::PieceType;
 
 namespace {
-
-// The play loop's simulated camera (assets/config/default.yaml sim.camera_eye_B / target_B).
-Eigen::Isometry3d play_view() { return look_at({0.195, 0.115, 0.80}, {0.195, 0.195, 0.0}); }
 
 // `start` with the pieces on squares a and b swapped.
 board::Position swapped(const board::Position& start, const char* a, const char* b) {

@@ -49,4 +49,10 @@ inline cv::Mat render_position(const board::Position& p, const CameraModel& cam,
 
 inline board::Position fen(const char* text) { return board::Position::from_fen(text).value(); }
 
+/// The play loop's simulated camera (assets/config/default.yaml sim.camera_eye_B / target_B).
+inline Eigen::Isometry3d play_view() { return look_at({0.195, 0.115, 0.80}, {0.195, 0.195, 0.0}); }
+/// An oblique pose of the accuracy sweep's range (0.65 m high, 0.22 m toward the person, 0.10 m
+/// sideways: the lowest, furthest corner of it).
+inline Eigen::Isometry3d oblique_view() { return look_at({0.095, -0.025, 0.65}, {0.195, 0.195, 0.0}); }
+
 }  // namespace chessarm::vision::testing

@@ -21,12 +21,6 @@ using namespace chessarm::vision::testing;
 
 namespace {
 
-// The play loop's simulated camera (assets/config/default.yaml sim.camera_eye_B / target_B) and
-// an oblique pose of the accuracy sweep's range (0.65 m high, 0.22 m toward the person, 0.10 m
-// sideways: the lowest, furthest corner of it).
-Eigen::Isometry3d play_view() { return look_at({0.195, 0.115, 0.80}, {0.195, 0.195, 0.0}); }
-Eigen::Isometry3d oblique_view() { return look_at({0.095, -0.025, 0.65}, {0.195, 0.195, 0.0}); }
-
 Eigen::Isometry3d locate(const cv::Mat& img, const CameraModel& cam, const board::BoardGeometry& g) {
   TagDetector det;
   auto pose = locate_board(img, cam, g, det);

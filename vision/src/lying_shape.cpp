@@ -15,6 +15,7 @@ namespace {
 
 using board::PieceType;
 using board::Square;
+using detail::pixel_box;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Pixels are sampled on every kStride-th row and column.
@@ -25,17 +26,6 @@ double hit_t(const detail::Solid& s, const Eigen::Vector3d& o_B, const Eigen::Ve
   detail::Hit h{};
   if (!s.intersect(s.X_LB * o_B, s.X_LB.linear() * d_B, 1e-7, 1e3, &h)) return kInf;
   return h.t;
-}
-
-// The pixel box of a solid's bounds; empty when it is behind the camera.
-cv::Rect pixel_box(const detail::Solid& s, const CameraModel& camera,
-                   const Eigen::Isometry3d& X_CB) {
-  std::vector<cv::Point3d> pts;
-  for (const auto& p : s.box_corners_B()) pts.emplace_back(p.x(), p.y(), p.z());
-  const auto px = project_B(pts, X_CB, camera);
-  if (px.size() != pts.size()) return {};
-  std::vector<cv::Point2f> pf(px.begin(), px.end());
-  return cv::boundingRect(pf) + cv::Size(2, 2);
 }
 
 }  // namespace

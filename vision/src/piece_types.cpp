@@ -22,6 +22,7 @@ namespace {
 using board::PieceType;
 using board::Square;
 using squares_detail::bilinear;
+using detail::pixel_box;
 
 constexpr int kTypes = 6;      // board::PieceType values
 constexpr int kMaxTermSlots = 3;
@@ -43,18 +44,6 @@ detail::Solid solid_at(const board::Piece& piece, const board::Point3& c,
                        const board::BoardGeometry& g) {
   PhysicalPiece p{piece, c.x, c.y, true, home_yaw(piece.color)};
   return detail::make_piece(p, g.piece(piece.type));
-}
-
-// The pixel box of a solid's bounds (clipped to the image); empty when behind the camera.
-cv::Rect pixel_box(const detail::Solid& s, const CameraModel& camera,
-                   const Eigen::Isometry3d& X_CB) {
-  std::vector<cv::Point3d> pts;
-  for (const auto& p : s.box_corners_B()) pts.emplace_back(p.x(), p.y(), p.z());
-  const auto px = project_B(pts, X_CB, camera);
-  if (px.size() != pts.size()) return {};
-  std::vector<cv::Point2f> pf(px.begin(), px.end());
-  const cv::Rect r = cv::boundingRect(pf) + cv::Size(2, 2);
-  return r & cv::Rect(0, 0, camera.width_px, camera.height_px);
 }
 
 double polygon_area(const std::vector<cv::Point2d>& p) {

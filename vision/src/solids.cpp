@@ -5,6 +5,11 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "chessarm/vision/board_pose.hpp"
 
 namespace chessarm::vision::detail {
 namespace {
@@ -277,6 +282,16 @@ Solid make_piece(const PhysicalPiece& p, const board::PieceDimensions& dims) {
   }
   s.finish();
   return s;
+}
+
+cv::Rect pixel_box(const Solid& s, const CameraModel& camera, const Eigen::Isometry3d& X_CB) {
+  std::vector<cv::Point3d> pts;
+  for (const auto& p : s.box_corners_B()) pts.emplace_back(p.x(), p.y(), p.z());
+  const auto px = project_B(pts, X_CB, camera);
+  if (px.size() != pts.size()) return {};
+  std::vector<cv::Point2f> pf(px.begin(), px.end());
+  const cv::Rect r = cv::boundingRect(pf) + cv::Size(2, 2);
+  return r & cv::Rect(0, 0, camera.width_px, camera.height_px);
 }
 
 Solid make_hand(const Occluder& o) {

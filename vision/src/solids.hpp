@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "chessarm/board/geometry.hpp"
+#include "chessarm/vision/camera_model.hpp"
 #include "chessarm/vision/scene.hpp"
 
 namespace chessarm::vision::detail {
@@ -55,6 +58,10 @@ void add_ellipsoid(Solid* s, const Eigen::Vector3d& c_L, const Eigen::Vector3d& 
 /// The solid of one piece placed as `p` says, sized by `dims`. Local frame: z up the piece's
 /// axis from the centre of its base, +y the knight's facing direction.
 Solid make_piece(const PhysicalPiece& p, const board::PieceDimensions& dims);
+
+/// The pixel box of a solid's bounds as `camera` sees it from X_CB (2 px of margin, clipped to
+/// the image); empty when any corner is behind the camera.
+cv::Rect pixel_box(const Solid& s, const CameraModel& camera, const Eigen::Isometry3d& X_CB);
 
 /// The hand-like occluder.
 Solid make_hand(const Occluder& o);
