@@ -42,7 +42,6 @@ ShapeFit fit_shape(const cv::Mat& image, const CameraModel& camera, const Eigen:
   const board::PieceDimensions& dims = geometry.piece(piece.type);
   const double H = dims.height_m, R = 0.5 * dims.base_diameter_m;
   const board::Point3 c = geometry.p_BS(square);
-  const double home_yaw = piece.color == board::Color::kWhite ? 0.0 : M_PI;
   const auto solid = [&](double x, double y, bool upright, double yaw) {
     return detail::make_piece(PhysicalPiece{piece, x, y, upright, yaw}, dims);
   };
@@ -72,10 +71,7 @@ ShapeFit fit_shape(const cv::Mat& image, const CameraModel& camera, const Eigen:
   for (int i = 0; i < 64; ++i) {
     const auto& p = pieces[static_cast<size_t>(i)];
     if (!p || i == square.index()) continue;
-    const board::Point3 s = geometry.p_BS(Square(i));
-    detail::Solid f = detail::make_piece(
-        PhysicalPiece{*p, s.x, s.y, true, p->color == board::Color::kWhite ? 0.0 : M_PI},
-        geometry.piece(p->type));
+    detail::Solid f = detail::solid_at(*p, geometry.p_BS(Square(i)), geometry);
     const cv::Rect box = pixel_box(f, camera, X_CB) & window;
     if (box.area() > 0) fixed.push_back({std::move(f), box});
   }
@@ -134,7 +130,7 @@ ShapeFit fit_shape(const cv::Mat& image, const CameraModel& camera, const Eigen:
   const int steps = static_cast<int>(std::floor(search_m / 0.002 + 1e-9));
   const int yaws = piece.type == PieceType::kKnight ? 8 : 1;
   for (int y = 0; y < yaws; ++y) {
-    const double yaw = home_yaw + 2 * M_PI * y / yaws;
+    const double yaw = detail::home_yaw(piece.color) + 2 * M_PI * y / yaws;
     for (int ix = -steps; ix <= steps; ++ix) {
       for (int iy = -steps; iy <= steps; ++iy) {
         const double dx = 0.002 * ix, dy = 0.002 * iy;

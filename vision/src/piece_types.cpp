@@ -23,6 +23,7 @@ using board::PieceType;
 using board::Square;
 using squares_detail::bilinear;
 using detail::pixel_box;
+using detail::solid_at;
 
 constexpr int kTypes = 6;      // board::PieceType values
 constexpr int kMaxTermSlots = 3;
@@ -35,16 +36,6 @@ constexpr double kMissCost = 3.0;
 constexpr double kSearch = 0.0045;
 
 int type_index(PieceType t) { return static_cast<int>(t); }
-
-// The yaw the simulated world gives a piece of `colour` (sim::World::reset): knights face the
-// opponent.
-double home_yaw(board::Color colour) { return colour == board::Color::kWhite ? 0.0 : M_PI; }
-
-detail::Solid solid_at(const board::Piece& piece, const board::Point3& c,
-                       const board::BoardGeometry& g) {
-  PhysicalPiece p{piece, c.x, c.y, true, home_yaw(piece.color)};
-  return detail::make_piece(p, g.piece(piece.type));
-}
 
 double polygon_area(const std::vector<cv::Point2d>& p) {
   double a = 0;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "chessarm/board/position.hpp"
+#include "solids.hpp"
 
 namespace chessarm::vision {
 
@@ -21,7 +22,7 @@ SceneDescription SceneDescription::from_position(const board::Position& position
     p.piece = *piece;
     p.x_m = c.x;
     p.y_m = c.y;
-    p.yaw_rad = piece->color == board::Color::kWhite ? 0.0 : std::numbers::pi;
+    p.yaw_rad = detail::home_yaw(piece->color);
     scene.pieces.push_back(p);
   }
   return scene;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,18 @@ void add_ellipsoid(Solid* s, const Eigen::Vector3d& c_L, const Eigen::Vector3d& 
 /// The solid of one piece placed as `p` says, sized by `dims`. Local frame: z up the piece's
 /// axis from the centre of its base, +y the knight's facing direction.
 Solid make_piece(const PhysicalPiece& p, const board::PieceDimensions& dims);
+
+/// The yaw a piece of `colour` is set up with (SceneDescription::from_position,
+/// sim::World::reset): knights face the opponent.
+inline double home_yaw(board::Color colour) {
+  return colour == board::Color::kWhite ? 0.0 : std::numbers::pi;
+}
+
+/// The solid of `piece` standing upright at c (its base centre) with its home yaw.
+inline Solid solid_at(const board::Piece& piece, const board::Point3& c,
+                      const board::BoardGeometry& g) {
+  return make_piece(PhysicalPiece{piece, c.x, c.y, true, home_yaw(piece.color)}, g.piece(piece.type));
+}
 
 /// The pixel box of a solid's bounds as `camera` sees it from X_CB (2 px of margin, clipped to
 /// the image); empty when any corner is behind the camera.
