@@ -95,4 +95,12 @@ inline fs::path shared_hand_eye_file(const std::string& exe) {
   return file;
 }
 
+/// The scratch folder `name` for a game of `exe` with the shared hand-eye calibration copied in
+/// (`chessarm play` reads hand_eye.yaml beside its game folder: no 30 s calibration per game).
+inline fs::path game_scratch(const std::string& exe, const std::string& name) {
+  fs::path d = scratch(name);
+  fs::copy_file(shared_hand_eye_file(exe), d / "hand_eye.yaml");
+  return d;
+}
+
 }  // namespace cli_run

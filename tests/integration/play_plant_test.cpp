@@ -57,8 +57,7 @@ void check_record(const fs::path& game, std::size_t plies) {
 
 TEST_SUITE("slow") {
 TEST_CASE("Play: a piece heavier than planned stops the carry with the record kept, a real arm's resume is refused, the nominal plant resumes it") {
-  const fs::path d = cli_run::scratch("plant_heavy");
-  fs::copy_file(cli_run::shared_hand_eye_file(CHESSARM_EXE), d / "hand_eye.yaml");
+  const fs::path d = cli_run::game_scratch(CHESSARM_EXE, "plant_heavy");
   const fs::path heavy = d / "heavy.yaml";
   std::ofstream(heavy) << "sim:\n  plant:\n    piece_kg: 9\n";
   const fs::path game = d / "game";

@@ -34,8 +34,7 @@ constexpr const char* kFen = "8/8/8/8/5kP1/8/1q5K/8 w - - 0 3";
 
 TEST_SUITE("slow") {
 TEST_CASE("Play: with a weak servo the loose king slips out of the carry, the camera sees it, the person fixes it, the arm mates") {
-  const fs::path d = cli_run::scratch("slip_weak_grip");
-  fs::copy_file(cli_run::shared_hand_eye_file(CHESSARM_EXE), d / "hand_eye.yaml");
+  const fs::path d = cli_run::game_scratch(CHESSARM_EXE, "slip_weak_grip");
   const fs::path weak = d / "weak.yaml";
   std::ofstream(weak) << "sim:\n  physics:\n    grip_force_n: 0.35\n";
   const fs::path game = d / "game";

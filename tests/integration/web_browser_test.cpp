@@ -221,8 +221,7 @@ TEST_CASE("Web view: Chromium draws the 3-D scene of a recorded game and shows i
 
 TEST_CASE("Web view: a browser follows a live game: the board after every ply, the arm's joints from the stream") {
   REQUIRE_MESSAGE(fs::exists(kChromium), "chromium is not installed (scripts/setup installs it)");
-  const fs::path d = cli_run::scratch("web_live");
-  fs::copy_file(cli_run::shared_hand_eye_file(CHESSARM_EXE), d / "hand_eye.yaml");
+  const fs::path d = cli_run::game_scratch(CHESSARM_EXE, "web_live");
   const pid_t game = spawn(CHESSARM_EXE,
                            {"play", "--game-dir", (d / "game").string(), "--nodes", "20000",
                             "--speed", "3", "--quiet", "--max-plies", "4", "--web", "0"},
